@@ -1,1 +1,5 @@
-//! placeholder
+//! luxel's file formats.
+pub mod error;
+pub mod ply;
+
+pub use error::Location;
