@@ -1,0 +1,832 @@
+//! The OBJ reader: a byte-level parser that splits large files into line-aligned chunks and
+//! parses them in parallel, then stitches the chunks together in file order.
+//!
+//! Parallel parsing changes nothing in the result: relative (negative) indices and face
+//! ranges are resolved against the counts of all earlier chunks during the merge, so the mesh
+//! is the same bits whatever the number of threads.
+
+use super::{ObjError, ObjWarning};
+use crate::error::Location;
+use crate::text::{parse_f32, parse_i64, split_token, trim_ws};
+use luxel_geometry::{to_u32, FaceRange, PolyMesh, NO_INDEX};
+use luxel_math::{Normal3, Point2, Point3, Rgb};
+use rayon::prelude::*;
+
+/// Options for [`read_obj_with`].
+#[derive(Clone, Debug)]
+pub struct ObjReadOptions {
+    /// Parse chunks of large files on several threads (rayon's pool). Default `true`. The
+    /// result is identical either way.
+    pub parallel: bool,
+    /// Size of one parallel chunk in bytes. Default 1 MiB; values below 4 KiB are raised to 4 KiB.
+    pub chunk_size: usize,
+}
+
+impl Default for ObjReadOptions {
+    fn default() -> Self {
+        Self { parallel: true, chunk_size: 1 << 20 }
+    }
+}
+
+/// What [`read_obj`] returns: the mesh and the warnings about what it skipped.
+#[derive(Clone, Debug, PartialEq)]
+pub struct ObjData {
+    /// The mesh, with every index checked.
+    pub mesh: PolyMesh,
+    /// Statements that were skipped, with their places (at most [`MAX_WARNINGS`] are kept).
+    pub warnings: Vec<ObjWarning>,
+    /// How many warnings there were in all, including those not kept.
+    pub warning_count: usize,
+}
+
+/// The most warnings [`read_obj`] keeps; the rest are only counted.
+pub const MAX_WARNINGS: usize = 100;
+
+/// Reads an OBJ file from memory with the default options. See [`read_obj_with`].
+///
+/// # Errors
+/// See [`read_obj_with`].
+pub fn read_obj(bytes: &[u8]) -> Result<ObjData, ObjError> {
+    read_obj_with(bytes, &ObjReadOptions::default())
+}
+
+/// Reads an OBJ file from memory.
+///
+/// Supported: `v x y z [w]` and `v x y z r g b [a]`, `vt u [v [w]]` (w is dropped), `vn`,
+/// `f` with corners `v`, `v/vt`, `v//vn`, `v/vt/vn` and negative (relative) indices, polygons
+/// of any size, `l`, `p`, `o`, `g`, `s`, `usemtl`, `mtllib`, `#` comments, blank lines, CRLF,
+/// tabs, and a trailing backslash that continues a statement on the next line. Any other
+/// statement is skipped with a warning.
+///
+/// # Errors
+/// An empty file, a binary file, a malformed number, a face with fewer than 3 corners, an
+/// index of 0 or out of range, or a file without any geometry; each with its line and column.
+pub fn read_obj_with(bytes: &[u8], options: &ObjReadOptions) -> Result<ObjData, ObjError> {
+    if trim_ws(bytes).is_empty() && !bytes.contains(&b'\n') {
+        return Err(ObjError::Empty);
+    }
+    if let Some(pos) = memchr::memchr(0, &bytes[..bytes.len().min(1 << 16)]) {
+        return Err(ObjError::NotText { at: Location::of_offset(bytes, pos) });
+    }
+    let chunk_size = options.chunk_size.max(4096);
+    let ranges = split_chunks(bytes, chunk_size);
+    let chunks: Vec<Result<Chunk, ObjError>> = if options.parallel && ranges.len() > 1 {
+        ranges
+            .par_iter()
+            .enumerate()
+            .map(|(i, r)| parse_chunk(bytes, r.clone(), i == 0))
+            .collect()
+    } else {
+        ranges.iter().enumerate().map(|(i, r)| parse_chunk(bytes, r.clone(), i == 0)).collect()
+    };
+    let mut parsed = Vec::with_capacity(chunks.len());
+    for c in chunks {
+        parsed.push(c?);
+    }
+    let (mesh, warnings, warning_count) = merge(bytes, parsed)?;
+    if mesh.positions.is_empty() && mesh.num_faces() == 0 {
+        return Err(ObjError::NoGeometry);
+    }
+    check_indices(bytes, &mesh)?;
+    Ok(ObjData { mesh, warnings, warning_count })
+}
+
+/// Splits `bytes` into ranges of about `chunk_size` bytes that end just after a newline that
+/// does not follow a line-continuation backslash.
+fn split_chunks(bytes: &[u8], chunk_size: usize) -> Vec<core::ops::Range<usize>> {
+    let mut out = Vec::with_capacity(bytes.len() / chunk_size + 1);
+    let mut start = 0;
+    while start < bytes.len() {
+        let mut end = (start + chunk_size).min(bytes.len());
+        loop {
+            if end >= bytes.len() {
+                end = bytes.len();
+                break;
+            }
+            match memchr::memchr(b'\n', &bytes[end..]) {
+                None => {
+                    end = bytes.len();
+                    break;
+                }
+                Some(p) => {
+                    let nl = end + p;
+                    end = nl + 1;
+                    if !continues(&bytes[start..nl]) {
+                        break;
+                    }
+                }
+            }
+        }
+        out.push(start..end);
+        start = end;
+    }
+    out
+}
+
+/// True when a line (without its `\n`) ends in a continuation backslash.
+fn continues(line: &[u8]) -> bool {
+    let line = line.strip_suffix(b"\r").unwrap_or(line);
+    line.last() == Some(&b'\\')
+}
+
+/// Which array a deferred relative index belongs to.
+#[derive(Clone, Copy, Debug)]
+enum Target {
+    CornerPosition,
+    CornerUv,
+    CornerNormal,
+    LineVertex,
+    Point,
+}
+
+/// A relative index in a chunk after the first, resolved once the earlier chunks' counts are
+/// known.
+#[derive(Clone, Copy, Debug)]
+struct Fixup {
+    target: Target,
+    /// Index into the target array (chunk-local).
+    slot: u32,
+    /// How many elements of the target kind this chunk had defined at that point.
+    local_count: i64,
+    /// The relative index as written (negative).
+    relative: i64,
+    /// Byte offset of the index in the file, for the error message.
+    offset: usize,
+}
+
+/// One chunk's worth of parsed statements.
+#[derive(Default)]
+struct Chunk {
+    positions: Vec<Point3>,
+    /// Vertices before the first `w` in this chunk have none; `weights_from` says where
+    /// this chunk's weights start (entries before that are 1.0 when merged).
+    weights: Vec<f32>,
+    weights_from: usize,
+    colors: Vec<Rgb>,
+    colors_from: usize,
+    alphas: Vec<f32>,
+    alphas_from: usize,
+    uvs: Vec<Point2>,
+    normals: Vec<Normal3>,
+    face_starts: Vec<u32>,
+    corner_positions: Vec<u32>,
+    corner_uvs: Vec<u32>,
+    corner_normals: Vec<u32>,
+    /// Corners before the first uv index of this chunk have none.
+    corner_uvs_from: usize,
+    corner_normals_from: usize,
+    line_starts: Vec<u32>,
+    line_vertices: Vec<u32>,
+    points: Vec<u32>,
+    objects: Vec<FaceRange>,
+    groups: Vec<FaceRange>,
+    smoothing_groups: Vec<FaceRange>,
+    materials: Vec<FaceRange>,
+    material_libs: Vec<String>,
+    fixups: Vec<Fixup>,
+    /// (byte offset, message) of skipped statements.
+    warnings: Vec<(usize, String)>,
+    warning_count: usize,
+}
+
+/// Error at a byte offset; the location is computed on the error path only.
+struct At {
+    offset: usize,
+    message: String,
+}
+
+fn at(offset: usize, message: String) -> At {
+    At { offset, message }
+}
+
+/// Parses the statements in `bytes[range]`. The first chunk resolves relative indices at
+/// once (nothing precedes it); later chunks defer them as fixups.
+fn parse_chunk(
+    bytes: &[u8],
+    range: core::ops::Range<usize>,
+    first: bool,
+) -> Result<Chunk, ObjError> {
+    let mut c = Chunk {
+        face_starts: Vec::with_capacity(range.len() / 24),
+        corner_positions: Vec::with_capacity(range.len() / 8),
+        positions: Vec::with_capacity(range.len() / 32),
+        ..Chunk::default()
+    };
+    c.face_starts.push(0);
+    c.line_starts.push(0);
+    let mut joined = Vec::new();
+    let mut pos = range.start;
+    while pos < range.end {
+        let nl = memchr::memchr(b'\n', &bytes[pos..range.end]).map_or(range.end, |p| pos + p);
+        let mut line = &bytes[pos..nl];
+        let line_offset = pos;
+        pos = nl + 1;
+        // A trailing backslash joins the next physical line to this statement.
+        if continues(line) {
+            joined.clear();
+            let mut part = line;
+            loop {
+                let p = part.strip_suffix(b"\r").unwrap_or(part);
+                if let Some(p) = p.strip_suffix(b"\\") {
+                    joined.extend_from_slice(p);
+                    joined.push(b' ');
+                    if pos >= range.end {
+                        break;
+                    }
+                    let nl2 = memchr::memchr(b'\n', &bytes[pos..range.end])
+                        .map_or(range.end, |q| pos + q);
+                    part = &bytes[pos..nl2];
+                    pos = nl2 + 1;
+                } else {
+                    joined.extend_from_slice(p);
+                    break;
+                }
+            }
+            // Offsets inside a joined statement point at its first line: good enough for a
+            // message, and never out of bounds.
+            let joined_line = core::mem::take(&mut joined);
+            let r = parse_statement(&mut c, &joined_line, line_offset, first, true);
+            joined = joined_line;
+            r.map_err(|e| syntax(bytes, e))?;
+        } else {
+            if let Some(l) = line.strip_suffix(b"\r") {
+                line = l;
+            }
+            parse_statement(&mut c, line, line_offset, first, false).map_err(|e| syntax(bytes, e))?;
+        }
+    }
+    c.positions.shrink_to_fit();
+    c.corner_positions.shrink_to_fit();
+    c.face_starts.shrink_to_fit();
+    Ok(c)
+}
+
+fn syntax(bytes: &[u8], e: At) -> ObjError {
+    ObjError::Syntax { at: Location::of_offset(bytes, e.offset), message: e.message }
+}
+
+/// Parses one logical line. `base` is the byte offset of `line` in the file (for joined lines,
+/// the offset of its first physical line, and `joined` is set so offsets are not refined).
+fn parse_statement(
+    c: &mut Chunk,
+    line: &[u8],
+    base: usize,
+    first: bool,
+    joined: bool,
+) -> Result<(), At> {
+    let mut rest = line;
+    let (keyword, after) = split_token(rest);
+    if keyword.is_empty() || keyword[0] == b'#' {
+        return Ok(());
+    }
+    rest = after;
+    let off = |s: &[u8]| -> usize {
+        if joined {
+            base
+        } else {
+            base + (s.as_ptr() as usize - line.as_ptr() as usize)
+        }
+    };
+    match keyword {
+        b"v" => {
+            let mut vals = [0f32; 7];
+            let mut n = 0;
+            let mut r = rest;
+            loop {
+                let (tok, after) = split_token(r);
+                if tok.is_empty() || tok[0] == b'#' {
+                    break;
+                }
+                if n == 7 {
+                    return Err(at(off(tok), "a 'v' statement has at most 7 numbers (x y z [w] or x y z r g b [a]), found more".into()));
+                }
+                vals[n] = number(tok, off(tok))?;
+                n += 1;
+                r = after;
+            }
+            if n < 3 {
+                return Err(at(off(r), format!("expected 3 coordinates after 'v', found {n}")));
+            }
+            if n == 5 {
+                return Err(at(off(r), "expected x y z [w] or x y z r g b [a] after 'v', found 5 numbers".into()));
+            }
+            c.positions.push(Point3::new(vals[0], vals[1], vals[2]));
+            let count = c.positions.len();
+            if n == 4 {
+                pad_from(&mut c.weights, &mut c.weights_from, count - 1, 1.0);
+                c.weights.push(vals[3]);
+            } else if !c.weights.is_empty() || c.weights_from > 0 {
+                pad_from(&mut c.weights, &mut c.weights_from, count - 1, 1.0);
+                c.weights.push(1.0);
+            }
+            if n >= 6 {
+                pad_from(&mut c.colors, &mut c.colors_from, count - 1, Rgb::WHITE);
+                c.colors.push(Rgb::new(vals[3], vals[4], vals[5]));
+            } else if !c.colors.is_empty() || c.colors_from > 0 {
+                pad_from(&mut c.colors, &mut c.colors_from, count - 1, Rgb::WHITE);
+                c.colors.push(Rgb::WHITE);
+            }
+            if n == 7 {
+                pad_from(&mut c.alphas, &mut c.alphas_from, count - 1, 1.0);
+                c.alphas.push(vals[6]);
+            } else if !c.alphas.is_empty() || c.alphas_from > 0 {
+                pad_from(&mut c.alphas, &mut c.alphas_from, count - 1, 1.0);
+                c.alphas.push(1.0);
+            }
+        }
+        b"vt" => {
+            let mut vals = [0f32; 3];
+            let mut n = 0;
+            let mut r = rest;
+            loop {
+                let (tok, after) = split_token(r);
+                if tok.is_empty() || tok[0] == b'#' {
+                    break;
+                }
+                if n == 3 {
+                    return Err(at(off(tok), "a 'vt' statement has at most 3 numbers (u v w), found more".into()));
+                }
+                vals[n] = number(tok, off(tok))?;
+                n += 1;
+                r = after;
+            }
+            if n == 0 {
+                return Err(at(off(r), "expected a texture coordinate after 'vt', found nothing".into()));
+            }
+            c.uvs.push(Point2::new(vals[0], vals[1]));
+        }
+        b"vn" => {
+            let mut vals = [0f32; 3];
+            let mut r = rest;
+            for (i, v) in vals.iter_mut().enumerate() {
+                let (tok, after) = split_token(r);
+                if tok.is_empty() || tok[0] == b'#' {
+                    return Err(at(off(r), format!("expected 3 normal components after 'vn', found {i}")));
+                }
+                *v = number(tok, off(tok))?;
+                r = after;
+            }
+            let (tok, _) = split_token(r);
+            if !tok.is_empty() && tok[0] != b'#' {
+                return Err(at(off(tok), "expected 3 normal components after 'vn', found more".into()));
+            }
+            c.normals.push(Normal3::new(vals[0], vals[1], vals[2]));
+        }
+        b"f" | b"fo" => parse_face(c, rest, first, &off)?,
+        b"l" => {
+            let mut r = rest;
+            let start = c.line_vertices.len();
+            loop {
+                let (tok, after) = split_token(r);
+                if tok.is_empty() || tok[0] == b'#' {
+                    break;
+                }
+                let v_part = tok.split(|&b| b == b'/').next().unwrap_or(tok);
+                let slot = to_u32(c.line_vertices.len());
+                let v = index(c, v_part, off(tok), c.positions.len(), first, Target::LineVertex, slot)?;
+                c.line_vertices.push(v);
+                r = after;
+            }
+            if c.line_vertices.len() - start < 2 {
+                return Err(at(off(rest), format!("a line needs at least 2 vertices, found {}", c.line_vertices.len() - start)));
+            }
+            c.line_starts.push(to_u32(c.line_vertices.len()));
+        }
+        b"p" => {
+            let mut r = rest;
+            let mut n = 0;
+            loop {
+                let (tok, after) = split_token(r);
+                if tok.is_empty() || tok[0] == b'#' {
+                    break;
+                }
+                let v_part = tok.split(|&b| b == b'/').next().unwrap_or(tok);
+                let slot = to_u32(c.points.len());
+                let v = index(c, v_part, off(tok), c.positions.len(), first, Target::Point, slot)?;
+                c.points.push(v);
+                n += 1;
+                r = after;
+            }
+            if n == 0 {
+                return Err(at(off(rest), "expected at least one vertex after 'p', found nothing".into()));
+            }
+        }
+        b"o" => push_range(&mut c.objects, rest, &c.face_starts),
+        b"g" => push_range(&mut c.groups, rest, &c.face_starts),
+        b"s" => push_range(&mut c.smoothing_groups, rest, &c.face_starts),
+        b"usemtl" => push_range(&mut c.materials, rest, &c.face_starts),
+        b"mtllib" => {
+            let mut r = rest;
+            loop {
+                let (tok, after) = split_token(r);
+                if tok.is_empty() || tok[0] == b'#' {
+                    break;
+                }
+                c.material_libs.push(String::from_utf8_lossy(tok).into_owned());
+                r = after;
+            }
+        }
+        _ => {
+            c.warning_count += 1;
+            if c.warnings.len() < MAX_WARNINGS {
+                let shown = &keyword[..keyword.len().min(32)];
+                c.warnings.push((
+                    off(keyword),
+                    format!("unknown statement '{}' skipped", String::from_utf8_lossy(shown)),
+                ));
+            }
+        }
+    }
+    Ok(())
+}
+
+/// Makes `v` cover elements `from..count` once it starts being used, filling with `fill`.
+/// `from` remembers where in the chunk this attribute started (entries before that get the
+/// default during the merge).
+fn pad_from<T: Copy>(v: &mut Vec<T>, from: &mut usize, count: usize, fill: T) {
+    if v.is_empty() && *from == 0 {
+        *from = count;
+        return;
+    }
+    let have = *from + v.len();
+    if have < count {
+        v.resize(v.len() + (count - have), fill);
+    }
+}
+
+fn push_range(ranges: &mut Vec<FaceRange>, rest: &[u8], face_starts: &[u32]) {
+    let name = trim_ws(strip_comment(rest));
+    ranges.push(FaceRange {
+        name: String::from_utf8_lossy(name).into_owned(),
+        start: to_u32(face_starts.len() - 1),
+    });
+}
+
+/// Drops a trailing `# comment`.
+fn strip_comment(s: &[u8]) -> &[u8] {
+    memchr::memchr(b'#', s).map_or(s, |p| &s[..p])
+}
+
+fn number(tok: &[u8], offset: usize) -> Result<f32, At> {
+    match parse_f32(tok) {
+        Some(v) if v.is_finite() => Ok(v),
+        Some(_) => Err(at(offset, format!("expected a finite number, found '{}'", shown(tok)))),
+        None => Err(at(offset, format!("expected a number, found '{}'", shown(tok)))),
+    }
+}
+
+fn shown(tok: &[u8]) -> String {
+    let s = String::from_utf8_lossy(&tok[..tok.len().min(40)]).into_owned();
+    if tok.len() > 40 {
+        s + "..."
+    } else {
+        s
+    }
+}
+
+/// Parses one OBJ index (1-based, or negative = relative to the elements read so far).
+/// `count` is the chunk-local count of the referenced elements.
+fn index(
+    c: &mut Chunk,
+    tok: &[u8],
+    offset: usize,
+    count: usize,
+    first: bool,
+    target: Target,
+    slot: u32,
+) -> Result<u32, At> {
+    let Some(i) = parse_i64(tok) else {
+        return Err(at(offset, format!("expected a vertex index, found '{}'", shown(tok))));
+    };
+    if i > 0 {
+        return u32::try_from(i - 1)
+            .ok()
+            .filter(|&v| v != NO_INDEX)
+            .ok_or_else(|| at(offset, format!("index {i} is too large")));
+    }
+    if i == 0 {
+        return Err(at(offset, "index 0 is invalid: OBJ indices start at 1 (or -1 for the last element)".into()));
+    }
+    // Relative: -1 is the last element defined so far.
+    let local = count as i64 + i;
+    if first {
+        return u32::try_from(local).map_err(|_| {
+            at(offset, format!("relative index {i} points before the first element: only {count} defined so far"))
+        });
+    }
+    c.fixups.push(Fixup { target, slot, local_count: count as i64, relative: i, offset });
+    Ok(0)
+}
+
+fn parse_face(
+    c: &mut Chunk,
+    rest: &[u8],
+    first: bool,
+    off: &dyn Fn(&[u8]) -> usize,
+) -> Result<(), At> {
+    let start = c.corner_positions.len();
+    let mut r = rest;
+    loop {
+        let (tok, after) = split_token(r);
+        if tok.is_empty() || tok[0] == b'#' {
+            break;
+        }
+        let o = off(tok);
+        let mut parts = tok.splitn(3, |&b| b == b'/');
+        let v = parts.next().unwrap_or_default();
+        let t = parts.next();
+        let n = parts.next();
+        let slot = to_u32(c.corner_positions.len());
+        let vi = index(c, v, o, c.positions.len(), first, Target::CornerPosition, slot)?;
+        c.corner_positions.push(vi);
+        if let Some(t) = t.filter(|t| !t.is_empty()) {
+            let ti = index(c, t, o, c.uvs.len(), first, Target::CornerUv, slot)?;
+            pad_from(&mut c.corner_uvs, &mut c.corner_uvs_from, slot as usize, NO_INDEX);
+            c.corner_uvs.push(ti);
+        } else if !c.corner_uvs.is_empty() || c.corner_uvs_from > 0 {
+            pad_from(&mut c.corner_uvs, &mut c.corner_uvs_from, slot as usize, NO_INDEX);
+            c.corner_uvs.push(NO_INDEX);
+        }
+        if let Some(n) = n {
+            if n.is_empty() {
+                return Err(at(o, format!("expected a normal index after the second '/' in '{}'", shown(tok))));
+            }
+            let ni = index(c, n, o, c.normals.len(), first, Target::CornerNormal, slot)?;
+            pad_from(&mut c.corner_normals, &mut c.corner_normals_from, slot as usize, NO_INDEX);
+            c.corner_normals.push(ni);
+        } else if !c.corner_normals.is_empty() || c.corner_normals_from > 0 {
+            pad_from(&mut c.corner_normals, &mut c.corner_normals_from, slot as usize, NO_INDEX);
+            c.corner_normals.push(NO_INDEX);
+        }
+        r = after;
+    }
+    let corners = c.corner_positions.len() - start;
+    if corners < 3 {
+        return Err(at(off(rest), format!("a face needs at least 3 vertices, found {corners}")));
+    }
+    c.face_starts.push(to_u32(c.corner_positions.len()));
+    Ok(())
+}
+
+/// Concatenates the chunks in order, resolving deferred relative indices and offsetting face
+/// ranges. Each chunk is dropped as soon as it is copied, so peak memory stays near twice the
+/// mesh.
+fn merge(
+    bytes: &[u8],
+    mut chunks: Vec<Chunk>,
+) -> Result<(PolyMesh, Vec<ObjWarning>, usize), ObjError> {
+    let any_w = chunks.iter().any(|c| !c.weights.is_empty() || c.weights_from > 0);
+    let any_col = chunks.iter().any(|c| !c.colors.is_empty() || c.colors_from > 0);
+    let any_a = chunks.iter().any(|c| !c.alphas.is_empty() || c.alphas_from > 0);
+    let any_cuv = chunks.iter().any(|c| !c.corner_uvs.is_empty() || c.corner_uvs_from > 0);
+    let any_cn = chunks.iter().any(|c| !c.corner_normals.is_empty() || c.corner_normals_from > 0);
+    let mut mesh = PolyMesh::new();
+    if chunks.len() == 1 {
+        // The first chunk resolved everything itself: its vectors become the mesh's.
+        let c = &mut chunks[0];
+        let (cv, cc) = (c.positions.len(), c.corner_positions.len());
+        mesh.positions = core::mem::take(&mut c.positions);
+        mesh.uvs = core::mem::take(&mut c.uvs);
+        mesh.normals = core::mem::take(&mut c.normals);
+        mesh.corner_positions = core::mem::take(&mut c.corner_positions);
+        mesh.face_starts = core::mem::take(&mut c.face_starts);
+        mesh.line_starts = core::mem::take(&mut c.line_starts);
+        mesh.line_vertices = core::mem::take(&mut c.line_vertices);
+        mesh.points = core::mem::take(&mut c.points);
+        if any_w {
+            fill_attr(&mut mesh.weights, 0, &c.weights, c.weights_from, cv, 1.0);
+        }
+        if any_col {
+            fill_attr(&mut mesh.colors, 0, &c.colors, c.colors_from, cv, Rgb::WHITE);
+        }
+        if any_a {
+            fill_attr(&mut mesh.alphas, 0, &c.alphas, c.alphas_from, cv, 1.0);
+        }
+        if any_cuv {
+            fill_attr(&mut mesh.corner_uvs, 0, &c.corner_uvs, c.corner_uvs_from, cc, NO_INDEX);
+        }
+        if any_cn {
+            fill_attr(&mut mesh.corner_normals, 0, &c.corner_normals, c.corner_normals_from, cc, NO_INDEX);
+        }
+    } else {
+        let total = |f: &dyn Fn(&Chunk) -> usize| chunks.iter().map(f).sum::<usize>();
+        mesh.positions.reserve_exact(total(&|c| c.positions.len()));
+        mesh.uvs.reserve_exact(total(&|c| c.uvs.len()));
+        mesh.normals.reserve_exact(total(&|c| c.normals.len()));
+        mesh.corner_positions.reserve_exact(total(&|c| c.corner_positions.len()));
+        mesh.face_starts.reserve_exact(total(&|c| c.face_starts.len() - 1) + 1);
+    }
+    let mut warnings_raw = Vec::new();
+    let mut warning_count = 0;
+    let multi = chunks.len() > 1;
+    for mut c in chunks {
+        // Offsets of this chunk's elements in the merged arrays.
+        // (With a single chunk its vectors were moved into the mesh already: offsets are 0.)
+        let (ov, ot, on, oc, of, olv, op) = if multi {
+            (
+                mesh.positions.len(),
+                mesh.uvs.len(),
+                mesh.normals.len(),
+                mesh.corner_positions.len(),
+                mesh.num_faces(),
+                mesh.line_vertices.len(),
+                mesh.points.len(),
+            )
+        } else {
+            (0, 0, 0, 0, 0, 0, 0)
+        };
+        if multi {
+            let (cv, cc) = (c.positions.len(), c.corner_positions.len());
+            mesh.positions.extend_from_slice(&c.positions);
+            mesh.uvs.extend_from_slice(&c.uvs);
+            mesh.normals.extend_from_slice(&c.normals);
+            mesh.corner_positions.extend_from_slice(&c.corner_positions);
+            let ocu = to_u32(oc);
+            mesh.face_starts.extend(c.face_starts[1..].iter().map(|&s| s + ocu));
+            let olvu = to_u32(olv);
+            mesh.line_vertices.extend_from_slice(&c.line_vertices);
+            mesh.line_starts.extend(c.line_starts[1..].iter().map(|&s| s + olvu));
+            mesh.points.extend_from_slice(&c.points);
+            if any_w {
+                fill_attr(&mut mesh.weights, ov, &c.weights, c.weights_from, cv, 1.0);
+            }
+            if any_col {
+                fill_attr(&mut mesh.colors, ov, &c.colors, c.colors_from, cv, Rgb::WHITE);
+            }
+            if any_a {
+                fill_attr(&mut mesh.alphas, ov, &c.alphas, c.alphas_from, cv, 1.0);
+            }
+            if any_cuv {
+                fill_attr(&mut mesh.corner_uvs, oc, &c.corner_uvs, c.corner_uvs_from, cc, NO_INDEX);
+            }
+            if any_cn {
+                fill_attr(&mut mesh.corner_normals, oc, &c.corner_normals, c.corner_normals_from, cc, NO_INDEX);
+            }
+        }
+        // Deferred relative indices: now the counts of the earlier chunks are known.
+        for fx in &c.fixups {
+            let (base, what) = match fx.target {
+                Target::CornerPosition | Target::LineVertex | Target::Point => (ov, "vertex"),
+                Target::CornerUv => (ot, "texture coordinate"),
+                Target::CornerNormal => (on, "normal"),
+            };
+            let defined = base as i64 + fx.local_count;
+            let Ok(g) = u32::try_from(defined + fx.relative) else {
+                return Err(ObjError::Syntax {
+                    at: Location::of_offset(bytes, fx.offset),
+                    message: format!(
+                        "relative index {} points before the first {what}: only {defined} defined so far",
+                        fx.relative
+                    ),
+                });
+            };
+            let s = fx.slot as usize;
+            match fx.target {
+                Target::CornerPosition => mesh.corner_positions[oc + s] = g,
+                Target::CornerUv => mesh.corner_uvs[oc + s] = g,
+                Target::CornerNormal => mesh.corner_normals[oc + s] = g,
+                Target::LineVertex => mesh.line_vertices[olv + s] = g,
+                Target::Point => mesh.points[op + s] = g,
+            }
+        }
+        let ofu = to_u32(of);
+        for (dst, src) in [
+            (&mut mesh.objects, c.objects),
+            (&mut mesh.groups, c.groups),
+            (&mut mesh.smoothing_groups, c.smoothing_groups),
+            (&mut mesh.materials, c.materials),
+        ] {
+            dst.extend(src.into_iter().map(|r| FaceRange { name: r.name, start: r.start + ofu }));
+        }
+        mesh.material_libs.append(&mut c.material_libs);
+        warning_count += c.warning_count;
+        warnings_raw.append(&mut c.warnings);
+    }
+    warnings_raw.truncate(MAX_WARNINGS);
+    let warnings = locate_warnings(bytes, warnings_raw);
+    Ok((mesh, warnings, warning_count))
+}
+
+/// Appends one chunk's optional attribute: `count` entries, of which those before `from` are
+/// `fill`, then `vals`, then `fill` up to `count`. `dst` is first padded to `offset`.
+fn fill_attr<T: Copy>(dst: &mut Vec<T>, offset: usize, vals: &[T], from: usize, count: usize, fill: T) {
+    dst.resize(offset, fill);
+    let from = if vals.is_empty() && from == 0 { count } else { from };
+    dst.resize(offset + from.min(count), fill);
+    dst.extend_from_slice(&vals[..vals.len().min(count.saturating_sub(from))]);
+    dst.resize(offset + count, fill);
+}
+
+/// Turns (offset, message) pairs into warnings with line and column, in one pass.
+fn locate_warnings(bytes: &[u8], raw: Vec<(usize, String)>) -> Vec<ObjWarning> {
+    let mut out = Vec::with_capacity(raw.len());
+    let mut line = 1u32;
+    let mut line_start = 0usize;
+    let mut scanned = 0usize;
+    for (offset, message) in raw {
+        let offset = offset.min(bytes.len());
+        if offset < scanned {
+            out.push(ObjWarning { at: Location::of_offset(bytes, offset), message });
+            continue;
+        }
+        for p in memchr::memchr_iter(b'\n', &bytes[scanned..offset]) {
+            line += 1;
+            line_start = scanned + p + 1;
+        }
+        scanned = offset;
+        let col = u32::try_from(offset - line_start + 1).unwrap_or(u32::MAX);
+        out.push(ObjWarning { at: Location::Text { line, col }, message });
+    }
+    out
+}
+
+/// Checks every index against the final counts; on failure, finds the statement in the file
+/// to report its place.
+fn check_indices(bytes: &[u8], mesh: &PolyMesh) -> Result<(), ObjError> {
+    let nv = to_u32(mesh.positions.len());
+    let nt = to_u32(mesh.uvs.len());
+    let nn = to_u32(mesh.normals.len());
+    let bad_corner = mesh
+        .corner_positions
+        .iter()
+        .position(|&v| v >= nv)
+        .map(|c| (c, "vertex", mesh.corner_positions[c], nv))
+        .or_else(|| {
+            mesh.corner_uvs
+                .iter()
+                .position(|&t| t != NO_INDEX && t >= nt)
+                .map(|c| (c, "texture coordinate", mesh.corner_uvs[c], nt))
+        })
+        .or_else(|| {
+            mesh.corner_normals
+                .iter()
+                .position(|&n| n != NO_INDEX && n >= nn)
+                .map(|c| (c, "normal", mesh.corner_normals[c], nn))
+        });
+    if let Some((corner, what, index, count)) = bad_corner {
+        let face = mesh.face_starts.partition_point(|&s| s as usize <= corner) - 1;
+        return Err(ObjError::IndexOutOfRange {
+            at: find_statement(bytes, b"f", face),
+            face,
+            what,
+            index: u64::from(index) + 1,
+            count: count as usize,
+        });
+    }
+    if let Some(i) = mesh.line_vertices.iter().position(|&v| v >= nv) {
+        let line = mesh.line_starts.partition_point(|&s| s as usize <= i) - 1;
+        return Err(ObjError::IndexOutOfRange {
+            at: find_statement(bytes, b"l", line),
+            face: line,
+            what: "vertex",
+            index: u64::from(mesh.line_vertices[i]) + 1,
+            count: nv as usize,
+        });
+    }
+    if let Some(i) = mesh.points.iter().position(|&v| v >= nv) {
+        return Err(ObjError::IndexOutOfRange {
+            at: find_statement(bytes, b"p", i),
+            face: i,
+            what: "vertex",
+            index: u64::from(mesh.points[i]) + 1,
+            count: nv as usize,
+        });
+    }
+    Ok(())
+}
+
+/// The place of the `n`-th (0-based) statement with keyword `kw` (for `p`, the `n`-th point
+/// index over all `p` statements).
+fn find_statement(bytes: &[u8], kw: &[u8], n: usize) -> Location {
+    let mut seen = 0usize;
+    let mut pos = 0;
+    while pos < bytes.len() {
+        let nl = memchr::memchr(b'\n', &bytes[pos..]).map_or(bytes.len(), |p| pos + p);
+        let line = &bytes[pos..nl];
+        let (k, rest) = split_token(line);
+        if k == kw || (kw == b"f" && k == b"fo") {
+            let items = if kw == b"p" {
+                let mut r = rest;
+                let mut m = 0;
+                loop {
+                    let (t, a) = split_token(r);
+                    if t.is_empty() || t[0] == b'#' {
+                        break;
+                    }
+                    m += 1;
+                    r = a;
+                }
+                m
+            } else {
+                1
+            };
+            if n < seen + items {
+                let off = pos + (k.as_ptr() as usize - line.as_ptr() as usize);
+                return Location::of_offset(bytes, off);
+            }
+            seen += items;
+        }
+        pos = nl + 1;
+    }
+    Location::of_offset(bytes, bytes.len())
+}

@@ -1,0 +1,257 @@
+//! OBJ reader tests: every statement form, relative indices, chunked parallel parsing, errors
+//! with their places, and agreement with the tobj crate on the shared corpus.
+
+use luxel_geometry::{FaceRange, PolyMesh, NO_INDEX};
+use luxel_io::obj::{read_obj, read_obj_with, write_obj, ObjError, ObjReadOptions};
+use luxel_io::Location;
+use luxel_math::{Normal3, Point2, Point3, Rgb};
+
+/// The first field in which two meshes differ, for readable failures on big meshes.
+fn first_difference(a: &PolyMesh, b: &PolyMesh) -> Option<String> {
+    macro_rules! cmp {
+        ($($f:ident),*) => {$(
+            if a.$f != b.$f {
+                let i = a.$f.iter().zip(b.$f.iter()).position(|(x, y)| x != y);
+                return Some(format!(
+                    "{}: lengths {} vs {}, first differing index {:?}: {:?} vs {:?}",
+                    stringify!($f), a.$f.len(), b.$f.len(), i,
+                    i.and_then(|i| a.$f.get(i)), i.and_then(|i| b.$f.get(i))
+                ));
+            }
+        )*};
+    }
+    cmp!(positions, weights, colors, alphas, uvs, normals, face_starts, corner_positions,
+        corner_uvs, corner_normals, line_starts, line_vertices, points, objects, groups,
+        smoothing_groups, materials, material_libs);
+    None
+}
+
+#[track_caller]
+fn assert_same(a: &PolyMesh, b: &PolyMesh, what: &str) {
+    if let Some(d) = first_difference(a, b) {
+        panic!("{what}: {d}");
+    }
+}
+
+fn read(s: &str) -> PolyMesh {
+    read_obj(s.as_bytes()).unwrap_or_else(|e| panic!("{e}")).mesh
+}
+
+fn err(s: &str) -> ObjError {
+    read_obj(s.as_bytes()).unwrap_err()
+}
+
+#[test]
+fn all_face_forms_and_attributes() {
+    let m = read(
+        "v 0 0 0\nv 1 0 0 0.5\nv 1 1 0\nv 0 1 0\nvt 0 0\nvt 1\nvt 1 1 0\nvn 0 0 1\n\
+         f 1 2 3\nf 1/1 2/2 3/3\nf 1//1 2//1 3//1\nf 1/1/1 2/2/1 3/3/1 4/1/1\n",
+    );
+    assert_eq!(m.positions.len(), 4);
+    assert_eq!(m.weights, vec![1.0, 0.5, 1.0, 1.0]);
+    assert_eq!(m.uvs, vec![Point2::new(0.0, 0.0), Point2::new(1.0, 0.0), Point2::new(1.0, 1.0)]);
+    assert_eq!(m.normals, vec![Normal3::new(0.0, 0.0, 1.0)]);
+    assert_eq!(m.num_faces(), 4);
+    assert_eq!(m.face(3), &[0, 1, 2, 3]);
+    let n = NO_INDEX;
+    assert_eq!(m.corner_uvs, vec![n, n, n, 0, 1, 2, n, n, n, 0, 1, 2, 0]);
+    assert_eq!(m.corner_normals, vec![n, n, n, n, n, n, 0, 0, 0, 0, 0, 0, 0]);
+}
+
+#[test]
+fn vertex_colours_and_alpha() {
+    let m = read("v 0 0 0 1 0 0\nv 1 0 0\nv 0 1 0 0 0 1 0.5\nf 1 2 3\n");
+    assert_eq!(m.colors, vec![Rgb::new(1.0, 0.0, 0.0), Rgb::WHITE, Rgb::new(0.0, 0.0, 1.0)]);
+    assert_eq!(m.alphas, vec![1.0, 1.0, 0.5]);
+    assert!(m.weights.is_empty());
+}
+
+#[test]
+fn relative_indices_lines_points_and_ranges() {
+    let m = read(
+        "mtllib a.mtl b.mtl\no thing\ng left  side\ns 1\nusemtl red\n\
+         v 0 0 0\nv 1 0 0\nv 1 1 0\nf -3 -2 -1\ng\ns off\nv 2 2 2\nf -4 -3 -1\nl 1 2/1 -1\np 1 2\n",
+    );
+    assert_eq!(m.face(0), &[0, 1, 2]);
+    assert_eq!(m.face(1), &[0, 1, 3]);
+    assert_eq!(m.line(0), &[0, 1, 3]);
+    assert_eq!(m.points, vec![0, 1]);
+    assert_eq!(m.material_libs, vec!["a.mtl", "b.mtl"]);
+    let r = |name: &str, start| FaceRange { name: name.into(), start };
+    assert_eq!(m.objects, vec![r("thing", 0)]);
+    assert_eq!(m.groups, vec![r("left  side", 0), r("", 1)]);
+    assert_eq!(m.smoothing_groups, vec![r("1", 0), r("off", 1)]);
+    assert_eq!(m.materials, vec![r("red", 0)]);
+}
+
+#[test]
+fn whitespace_comments_crlf_tabs_and_continuations() {
+    let m = read(
+        "# header\r\n\r\n   \t\r\nv\t0 0 0 # trailing comment\r\nv 1 0 0\r\nv 0 1 \\\r\n 0\r\n\
+         v 1 1 0\nf 1 2 \\\n3 \\\n 4\n",
+    );
+    assert_eq!(m.positions[2], Point3::new(0.0, 1.0, 0.0));
+    assert_eq!(m.face(0), &[0, 1, 2, 3]);
+}
+
+#[test]
+fn unknown_statements_warn_with_place() {
+    let d = read_obj(b"v 0 0 0\nv 1 0 0\nv 0 1 0\ncstype bezier\n  vp 0.5\nf 1 2 3\n").unwrap();
+    assert_eq!(d.mesh.num_faces(), 1);
+    assert_eq!(d.warning_count, 2);
+    assert_eq!(d.warnings[0].at, Location::Text { line: 4, col: 1 });
+    assert_eq!(d.warnings[1].to_string(), "5:3: unknown statement 'vp' skipped");
+}
+
+#[test]
+fn errors_name_the_place_and_the_problem() {
+    assert_eq!(err(""), ObjError::Empty);
+    assert!(matches!(err("# only a comment\n"), ObjError::NoGeometry));
+    assert!(matches!(err("hello world\n"), ObjError::NoGeometry));
+    let e = err("v 0 0 0\nv 1 0 \0\n");
+    assert_eq!(e.location(), Some(Location::Text { line: 2, col: 7 }));
+    let e = err("v 0 0 0\nv 1 0 0\nv 0 1 0\nf 1 2 0\n");
+    assert_eq!(e.location(), Some(Location::Text { line: 4, col: 7 }));
+    assert!(e.to_string().contains("index 0 is invalid"), "{e}");
+    let e = err("v 0 0 0\nv 1 0 0\nv 0 1 0\nf 1 2 4\n");
+    assert_eq!(
+        e.to_string(),
+        "4:1: element 0 references vertex 4, but the file defines only 3"
+    );
+    let e = err("v 0 0 0\nv 1 0 0\nf 1 2\n");
+    assert_eq!(e.to_string(), "3:2: a face needs at least 3 vertices, found 2");
+    let e = err("v 0 0 0\nv 1 0.5x 0\n");
+    assert_eq!(e.to_string(), "2:5: expected a number, found '0.5x'");
+    let e = err("v 0 0\n");
+    assert!(e.to_string().starts_with("1:6: expected 3 coordinates"), "{e}");
+    let e = err("v 0 0 nan\n");
+    assert!(e.to_string().contains("finite"), "{e}");
+    let e = err("v 0 0 0\nf -2 1 1\n");
+    assert!(e.to_string().contains("points before the first"), "{e}");
+    let e = err("v 0 0 0\nv 1 0 0\nv 0 1 0\nf 1/a 2 3\n");
+    assert!(e.to_string().starts_with("4:3: expected a vertex index, found 'a'"), "{e}");
+    let e = err("v 0 0 0\nv 1 0 0\nv 0 1 0\nvt 0 0\nf 1/2 2 3\n");
+    assert!(e.to_string().contains("texture coordinate 2"), "{e}");
+    let e = err("v 0 0 0\nv 1 0 0\nv 0 1 0\nf 1/1/ 2 3\n");
+    assert!(e.to_string().contains("normal index"), "{e}");
+}
+
+/// Builds a large-ish OBJ with everything that crosses chunk boundaries: relative indices,
+/// attributes that start mid-file, groups, lines, points.
+fn tricky_obj(n: usize) -> String {
+    use std::fmt::Write;
+    let mut s = String::from("mtllib x.mtl\n");
+    for i in 0..n {
+        let x = i as f32 * 0.25;
+        if i == n / 3 {
+            s.push_str("g middle\nusemtl m\ns 2\n");
+        }
+        if i > n / 2 {
+            writeln!(s, "v {x} {} 0 0.5", x + 1.0).unwrap();
+        } else {
+            writeln!(s, "v {x} {} 0", x + 1.0).unwrap();
+        }
+        writeln!(s, "vt {x} 0.5").unwrap();
+        if i % 7 == 0 {
+            writeln!(s, "vn 0 0 1").unwrap();
+        }
+        if i >= 3 {
+            if i % 2 == 0 {
+                writeln!(s, "f -3/-3 -2/-2 -1/-1").unwrap();
+            } else if i > n / 4 {
+                writeln!(s, "f {} {}//1 {} \\\n {}", i - 2, i - 1, i, i + 1).unwrap();
+            } else {
+                writeln!(s, "f {} {} {}", i - 2, i - 1, i).unwrap();
+            }
+        }
+        if i % 1000 == 999 {
+            writeln!(s, "l -1 -2 -3\np -1\n# comment {i}").unwrap();
+        }
+    }
+    s
+}
+
+#[test]
+fn chunked_parallel_parse_equals_sequential() {
+    let src = tricky_obj(20_000);
+    let seq = read_obj_with(src.as_bytes(), &ObjReadOptions { parallel: false, chunk_size: usize::MAX }).unwrap();
+    for chunk_size in [4096, 10_000, 65_536] {
+        let par = read_obj_with(src.as_bytes(), &ObjReadOptions { parallel: true, chunk_size }).unwrap();
+        assert_same(&par.mesh, &seq.mesh, &format!("chunk size {chunk_size}"));
+        assert_eq!(par.warnings, seq.warnings);
+    }
+    let m = &seq.mesh;
+    m.validate().unwrap();
+    assert_eq!(m.positions.len(), 20_000);
+    assert_eq!(m.weights.len(), 20_000);
+    assert_eq!(m.weights[0], 1.0);
+    assert_eq!(m.weights[19_999], 0.5);
+    assert_eq!(m.groups[0].name, "middle");
+    assert_eq!(m.num_lines(), 20);
+}
+
+#[test]
+fn relative_index_before_start_is_caught_in_later_chunks() {
+    let mut src = String::new();
+    for _ in 0..3000 {
+        src.push_str("# padding line to push the face into a later chunk\n");
+    }
+    src.push_str("v 0 0 0\nv 1 0 0\nf -1 -2 -3\n");
+    let e = read_obj_with(src.as_bytes(), &ObjReadOptions { parallel: true, chunk_size: 4096 }).unwrap_err();
+    assert_eq!(e.location(), Some(Location::Text { line: 3003, col: 9 }), "{e}");
+}
+
+#[test]
+fn write_then_read_is_identity() {
+    let src = tricky_obj(3000);
+    let m = read(&src);
+    let mut out = Vec::new();
+    write_obj(&m, &mut out).unwrap();
+    let back = read_obj(&out).unwrap().mesh;
+    assert_same(&back, &m, "round trip");
+}
+
+/// Reads a corpus file with tobj and compares every face corner's position, and the counts.
+#[test]
+fn corpus_agrees_with_tobj() {
+    let Some(dir) = luxel_testkit::shared_data("meshes") else { return };
+    let mut files: Vec<_> = std::fs::read_dir(&dir)
+        .unwrap()
+        .map(|e| e.unwrap().path())
+        .filter(|p| p.extension().is_some_and(|e| e == "obj"))
+        .collect();
+    files.sort();
+    assert!(files.len() >= 10, "expected the corpus in {}", dir.display());
+    for path in files {
+        let bytes = std::fs::read(&path).unwrap();
+        let ours = read_obj(&bytes).unwrap_or_else(|e| panic!("{}: {e}", path.display())).mesh;
+        let (models, _) = tobj::load_obj(&path, &tobj::LoadOptions::default()).unwrap();
+        let mut corners = 0usize;
+        let mut faces = 0usize;
+        let mut c = 0usize;
+        for model in &models {
+            let m = &model.mesh;
+            let arities: Vec<usize> = if m.face_arities.is_empty() {
+                vec![3; m.indices.len() / 3]
+            } else {
+                m.face_arities.iter().map(|&a| a as usize).collect()
+            };
+            faces += arities.len();
+            for &i in &m.indices {
+                let p = &m.positions[3 * i as usize..3 * i as usize + 3];
+                let q = ours.positions[ours.corner_positions[c] as usize];
+                assert_eq!([q.x, q.y, q.z], [p[0], p[1], p[2]], "{} corner {c}", path.display());
+                c += 1;
+            }
+            corners += m.indices.len();
+            if !m.texcoord_indices.is_empty() {
+                for (k, &ti) in m.texcoord_indices.iter().enumerate() {
+                    let t = ours.uvs[ours.corner_uvs[c - m.indices.len() + k] as usize];
+                    assert_eq!([t.x, t.y], [m.texcoords[2 * ti as usize], m.texcoords[2 * ti as usize + 1]]);
+                }
+            }
+        }
+        assert_eq!(faces, ours.num_faces(), "{}", path.display());
+        assert_eq!(corners, ours.num_corners(), "{}", path.display());
+    }
+}
