@@ -1,1 +1,290 @@
-fn main() {}
+//! `luxel`: the command-line tool. This crate is the only one that prints; it parses
+//! arguments with clap, validates them all before doing any work, and maps errors to exit
+//! codes: 0 success, 1 bad input (a file that cannot be read, parsed or written), 2 bad usage.
+//! A closed stdout (`luxel mesh info x.obj | head -1`) ends the program quietly with 0.
+
+mod info;
+
+use anyhow::bail;
+use clap::{Args, Parser, Subcommand, ValueEnum};
+use luxel_geometry::PolyMesh;
+use luxel_io::ply::{PlyColorType, PlyFormat, PlyWriteOptions};
+use luxel_io::{MeshFormat, MeshWriteOptions};
+use std::io::{self, Read, Write};
+use std::path::{Path, PathBuf};
+use std::process::ExitCode;
+
+/// luxel: a computer-graphics toolkit — meshes, ray tracing, rasterization, animation.
+#[derive(Parser, Debug)]
+#[command(name = "luxel", version, about, long_about = None, propagate_version = true)]
+#[command(
+    after_help = "Examples:\n  luxel mesh info bunny.obj\n  luxel mesh convert bunny.obj bunny.ply --weld 1e-6"
+)]
+struct Cli {
+    /// Print no warnings, only errors.
+    #[arg(short, long, global = true)]
+    quiet: bool,
+    #[command(subcommand)]
+    command: Command,
+}
+
+#[derive(Subcommand, Debug)]
+enum Command {
+    /// Inspect and convert polygon meshes (OBJ, PLY).
+    #[command(subcommand)]
+    Mesh(MeshCommand),
+}
+
+#[derive(Subcommand, Debug)]
+enum MeshCommand {
+    /// Print counts, topology, and measures of a mesh.
+    #[command(
+        after_help = "Examples:\n  luxel mesh info bunny.obj\n  luxel mesh info --json bunny.ply | jq .genus\n  cat cube.obj | luxel mesh info -"
+    )]
+    Info(InfoArgs),
+    /// Convert a mesh between OBJ and PLY (chosen by extension).
+    #[command(
+        after_help = "Examples:\n  luxel mesh convert bunny.obj bunny.ply\n  luxel mesh convert teapot.obj teapot-welded.obj --weld 1e-5 --triangulate\n  luxel mesh convert cube.ply - --to obj > cube.obj"
+    )]
+    Convert(ConvertArgs),
+}
+
+#[derive(Args, Debug)]
+struct InfoArgs {
+    /// The mesh file (.obj or .ply), or '-' for standard input.
+    file: PathBuf,
+    /// Print JSON (stable keys, listed in the README) instead of a table.
+    #[arg(long)]
+    json: bool,
+    /// Include the area- and angle-weighted vertex normals in the JSON output.
+    #[arg(long, requires = "json")]
+    normals: bool,
+    /// Format of standard input (default: detected from the content).
+    #[arg(long, value_enum)]
+    format: Option<FormatArg>,
+}
+
+#[derive(Args, Debug)]
+struct ConvertArgs {
+    /// Input mesh (.obj or .ply), or '-' for standard input.
+    input: PathBuf,
+    /// Output mesh (.obj or .ply), or '-' for standard output (then give --to).
+    output: PathBuf,
+    /// Split every polygon into triangles (ear clipping, right for concave polygons).
+    #[arg(long)]
+    triangulate: bool,
+    /// Merge vertices closer than EPS (in model units, >= 0) before writing.
+    #[arg(long, value_name = "EPS", value_parser = parse_eps)]
+    weld: Option<f32>,
+    /// Output format, needed when writing to standard output (default: from the extension).
+    #[arg(long, value_enum)]
+    to: Option<FormatArg>,
+    /// Input format, for standard input (default: detected from the content).
+    #[arg(long, value_enum)]
+    from: Option<FormatArg>,
+    /// PLY encoding.
+    #[arg(long, value_enum, default_value = "binary")]
+    ply_encoding: PlyEncodingArg,
+    /// Store PLY vertex colours as float instead of uchar.
+    #[arg(long)]
+    ply_float_colors: bool,
+}
+
+#[derive(Clone, Copy, Debug, ValueEnum)]
+enum FormatArg {
+    Obj,
+    Ply,
+}
+
+impl From<FormatArg> for MeshFormat {
+    fn from(f: FormatArg) -> Self {
+        match f {
+            FormatArg::Obj => MeshFormat::Obj,
+            FormatArg::Ply => MeshFormat::Ply,
+        }
+    }
+}
+
+#[derive(Clone, Copy, Debug, ValueEnum)]
+enum PlyEncodingArg {
+    /// binary_little_endian
+    Binary,
+    /// binary_big_endian
+    BinaryBe,
+    /// ascii
+    Ascii,
+}
+
+fn parse_eps(s: &str) -> Result<f32, String> {
+    let v: f32 = s.parse().map_err(|_| format!("'{s}' is not a number"))?;
+    if v.is_finite() && v >= 0.0 {
+        Ok(v)
+    } else {
+        Err(format!("must be a finite number >= 0, got {s}"))
+    }
+}
+
+/// An error that is the user's way of calling us, not their data: exit code 2.
+#[derive(Debug)]
+struct UsageError(String);
+
+impl std::fmt::Display for UsageError {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        f.write_str(&self.0)
+    }
+}
+
+impl std::error::Error for UsageError {}
+
+fn usage(msg: impl Into<String>) -> anyhow::Error {
+    UsageError(msg.into()).into()
+}
+
+fn main() -> ExitCode {
+    let cli = match Cli::try_parse() {
+        Ok(c) => c,
+        Err(e) => {
+            // --help and --version are not errors; clap prints them to stdout.
+            let code = if e.use_stderr() { 2 } else { 0 };
+            let _ = e.print();
+            return ExitCode::from(code);
+        }
+    };
+    match run(&cli) {
+        Ok(()) => ExitCode::SUCCESS,
+        Err(e) => {
+            if is_broken_pipe(&e) {
+                return ExitCode::SUCCESS;
+            }
+            let _ = writeln!(io::stderr(), "error: {e}");
+            if e.downcast_ref::<UsageError>().is_some() {
+                ExitCode::from(2)
+            } else {
+                ExitCode::from(1)
+            }
+        }
+    }
+}
+
+fn is_broken_pipe(e: &anyhow::Error) -> bool {
+    e.chain().any(|c| {
+        c.downcast_ref::<io::Error>()
+            .is_some_and(|io| io.kind() == io::ErrorKind::BrokenPipe)
+    })
+}
+
+fn run(cli: &Cli) -> anyhow::Result<()> {
+    match &cli.command {
+        Command::Mesh(MeshCommand::Info(a)) => {
+            let (name, file) = load(&a.file, a.format.map(Into::into), cli.quiet)?;
+            let mut out = io::stdout().lock();
+            if a.json {
+                info::write_json(&mut out, &name, &file, a.normals)?;
+            } else {
+                info::write_table(&mut out, &name, &file)?;
+            }
+            out.flush()?;
+            Ok(())
+        }
+        Command::Mesh(MeshCommand::Convert(a)) => convert(a, cli.quiet),
+    }
+}
+
+fn is_stdio(p: &Path) -> bool {
+    p.as_os_str() == "-"
+}
+
+/// Reads a mesh from a path or stdin, printing its warnings to stderr.
+fn load(
+    path: &Path,
+    format: Option<MeshFormat>,
+    quiet: bool,
+) -> anyhow::Result<(String, luxel_io::MeshFile)> {
+    let (name, file) = if is_stdio(path) {
+        let mut bytes = Vec::new();
+        io::stdin()
+            .lock()
+            .read_to_end(&mut bytes)
+            .map_err(|e| anyhow::anyhow!("<stdin>: cannot read: {e}"))?;
+        let format = format.unwrap_or_else(|| MeshFormat::sniff(&bytes));
+        let file = luxel_io::parse_mesh(&bytes, format, Path::new("<stdin>"))?;
+        ("<stdin>".to_string(), file)
+    } else {
+        if MeshFormat::from_path(path).is_none() && format.is_none() && !path.is_dir() {
+            bail!(usage(format!(
+                "{}: unknown mesh format: expected a .obj or .ply file",
+                path.display()
+            )));
+        }
+        (path.display().to_string(), luxel_io::read_mesh(path)?)
+    };
+    if !quiet {
+        let mut err = io::stderr().lock();
+        for w in &file.warnings {
+            let _ = writeln!(err, "warning: {w}");
+        }
+    }
+    Ok((name, file))
+}
+
+fn convert(a: &ConvertArgs, quiet: bool) -> anyhow::Result<()> {
+    // Validate everything about the output before reading the input.
+    let out_format: MeshFormat = match (a.to, is_stdio(&a.output)) {
+        (Some(f), _) => f.into(),
+        (None, true) => bail!(usage(
+            "writing to standard output needs --to obj or --to ply"
+        )),
+        (None, false) => MeshFormat::from_path(&a.output).ok_or_else(|| {
+            usage(format!(
+                "{}: unknown output format: use a .obj or .ply extension, or --to",
+                a.output.display()
+            ))
+        })?,
+    };
+    if !is_stdio(&a.output) {
+        let folder = match a.output.parent() {
+            Some(p) if !p.as_os_str().is_empty() => p,
+            _ => Path::new("."),
+        };
+        if !folder.is_dir() {
+            bail!(
+                "{}: cannot write: the folder '{}' does not exist",
+                a.output.display(),
+                folder.display()
+            );
+        }
+        if a.output.is_dir() {
+            bail!("{}: cannot write: it is a folder", a.output.display());
+        }
+    }
+    let (_, file) = load(&a.input, a.from.map(Into::into), quiet)?;
+    let mut mesh: PolyMesh = file.mesh;
+    if let Some(eps) = a.weld {
+        mesh = luxel_geometry::weld::weld(&mesh, eps)?;
+    }
+    if a.triangulate {
+        mesh = luxel_geometry::triangulate::triangulate(&mesh);
+    }
+    let options = MeshWriteOptions {
+        ply: PlyWriteOptions {
+            format: match a.ply_encoding {
+                PlyEncodingArg::Binary => PlyFormat::BinaryLittleEndian,
+                PlyEncodingArg::BinaryBe => PlyFormat::BinaryBigEndian,
+                PlyEncodingArg::Ascii => PlyFormat::Ascii,
+            },
+            color_type: if a.ply_float_colors {
+                PlyColorType::Float
+            } else {
+                PlyColorType::Uchar
+            },
+        },
+    };
+    if is_stdio(&a.output) {
+        let mut out = io::stdout().lock();
+        luxel_io::encode_mesh(&mut out, &mesh, out_format, &options)?;
+        out.flush()?;
+    } else {
+        luxel_io::write_mesh(&a.output, &mesh, out_format, &options)?;
+    }
+    Ok(())
+}

@@ -156,7 +156,12 @@ pub fn unify_corner_attributes(mesh: &PolyMesh) -> PolyMesh {
     } else {
         out.uvs = uv_of
             .iter()
-            .map(|&t| mesh.uvs.get(t as usize).copied().unwrap_or(Point2::new(0.0, 0.0)))
+            .map(|&t| {
+                mesh.uvs
+                    .get(t as usize)
+                    .copied()
+                    .unwrap_or(Point2::new(0.0, 0.0))
+            })
             .collect();
         out.corner_uvs.clone_from(&corners);
     }
@@ -166,7 +171,12 @@ pub fn unify_corner_attributes(mesh: &PolyMesh) -> PolyMesh {
     } else {
         out.normals = normal_of
             .iter()
-            .map(|&n| mesh.normals.get(n as usize).copied().unwrap_or(Normal3::ZERO))
+            .map(|&n| {
+                mesh.normals
+                    .get(n as usize)
+                    .copied()
+                    .unwrap_or(Normal3::ZERO)
+            })
             .collect();
         out.corner_normals.clone_from(&corners);
     }
@@ -230,7 +240,9 @@ mod tests {
     #[test]
     fn corner_geometry_is_unchanged() {
         let mut m = seamed_quads();
-        m.colors = (0..6).map(|i| luxel_math::Rgb::splat(i as f32 / 5.0)).collect();
+        m.colors = (0..6)
+            .map(|i| luxel_math::Rgb::splat(i as f32 / 5.0))
+            .collect();
         let u = unify_corner_attributes(&m);
         assert_eq!(corner_values(&u), corner_values(&m));
         assert_eq!(u.face_starts, m.face_starts);
@@ -252,7 +264,11 @@ mod tests {
     #[test]
     fn missing_uvs_get_origin_and_split() {
         let mut m = PolyMesh::from_polygons(
-            vec![Point3::ZERO, Point3::new(1.0, 0.0, 0.0), Point3::new(0.0, 1.0, 0.0)],
+            vec![
+                Point3::ZERO,
+                Point3::new(1.0, 0.0, 0.0),
+                Point3::new(0.0, 1.0, 0.0),
+            ],
             &[[0u32, 1, 2], [0, 2, 1]],
         )
         .unwrap();

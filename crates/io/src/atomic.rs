@@ -53,16 +53,24 @@ pub fn write_atomic<F>(path: &Path, fill: F) -> Result<(), WriteError>
 where
     F: FnOnce(&mut dyn Write) -> io::Result<()>,
 {
-    let io_err = |source| WriteError::Io { path: path.to_path_buf(), source };
+    let io_err = |source| WriteError::Io {
+        path: path.to_path_buf(),
+        source,
+    };
     if path.is_dir() {
-        return Err(WriteError::IsDirectory { path: path.to_path_buf() });
+        return Err(WriteError::IsDirectory {
+            path: path.to_path_buf(),
+        });
     }
     let folder = match path.parent() {
         Some(p) if !p.as_os_str().is_empty() => p.to_path_buf(),
         _ => PathBuf::from("."),
     };
     if !folder.is_dir() {
-        return Err(WriteError::NoFolder { path: path.to_path_buf(), folder });
+        return Err(WriteError::NoFolder {
+            path: path.to_path_buf(),
+            folder,
+        });
     }
     let tmp = tempfile::Builder::new()
         .prefix(".luxel-")

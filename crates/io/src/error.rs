@@ -24,7 +24,10 @@ impl Location {
     pub fn of_offset(text: &[u8], offset: usize) -> Self {
         let offset = offset.min(text.len());
         let before = &text[..offset];
-        let line_start = before.iter().rposition(|&b| b == b'\n').map_or(0, |p| p + 1);
+        let line_start = before
+            .iter()
+            .rposition(|&b| b == b'\n')
+            .map_or(0, |p| p + 1);
         let line = before.iter().filter(|&&b| b == b'\n').count() + 1;
         Location::Text {
             line: u32::try_from(line).unwrap_or(u32::MAX),
@@ -49,10 +52,22 @@ mod tests {
     #[test]
     fn offsets_map_to_lines_and_columns() {
         let t = b"ab\ncde\n\nf";
-        assert_eq!(Location::of_offset(t, 0), Location::Text { line: 1, col: 1 });
-        assert_eq!(Location::of_offset(t, 4), Location::Text { line: 2, col: 2 });
-        assert_eq!(Location::of_offset(t, 8), Location::Text { line: 4, col: 1 });
-        assert_eq!(Location::of_offset(t, 99), Location::Text { line: 4, col: 2 });
+        assert_eq!(
+            Location::of_offset(t, 0),
+            Location::Text { line: 1, col: 1 }
+        );
+        assert_eq!(
+            Location::of_offset(t, 4),
+            Location::Text { line: 2, col: 2 }
+        );
+        assert_eq!(
+            Location::of_offset(t, 8),
+            Location::Text { line: 4, col: 1 }
+        );
+        assert_eq!(
+            Location::of_offset(t, 99),
+            Location::Text { line: 4, col: 2 }
+        );
         assert_eq!(Location::Byte(7).to_string(), "byte 7");
         assert_eq!(Location::Text { line: 3, col: 9 }.to_string(), "3:9");
     }

@@ -1,7 +1,7 @@
 //! luxel's file formats.
 pub mod atomic;
 pub mod error;
-// pub mod mesh_file; (enabled once ply.rs lands)
+pub mod mesh_file;
 pub mod mtl;
 pub mod obj;
 pub mod ply;
@@ -9,7 +9,10 @@ mod text;
 
 pub use atomic::{write_atomic, WriteError};
 pub use error::Location;
-// pub use mesh_file::{encode_mesh, parse_mesh, read_mesh, write_mesh, MeshFile, MeshFormat, MeshWriteOptions, ReadError};
+pub use mesh_file::{
+    encode_mesh, parse_mesh, read_mesh, write_mesh, MeshFile, MeshFormat, MeshWriteOptions,
+    ReadError,
+};
 pub use mtl::{read_mtl, MtlData, MtlError, MtlMaterial};
 pub use obj::{read_obj, read_obj_with, write_obj, ObjData, ObjError, ObjReadOptions};
 

@@ -139,9 +139,17 @@ fn located(path: &Path, loc: Option<Location>, e: &dyn std::fmt::Display) -> Str
 /// # Errors
 /// [`ReadError`] naming the path and, for malformed content, the place.
 pub fn read_mesh(path: &Path) -> Result<MeshFile, ReadError> {
+    if path.is_dir() {
+        return Err(ReadError::IsDirectory {
+            path: path.to_path_buf(),
+        });
+    }
     let format = MeshFormat::from_path(path).ok_or_else(|| ReadError::UnknownFormat {
         path: path.to_path_buf(),
-        ext: path.extension().map(|e| e.to_string_lossy().into_owned()).unwrap_or_default(),
+        ext: path
+            .extension()
+            .map(|e| e.to_string_lossy().into_owned())
+            .unwrap_or_default(),
     })?;
     let bytes = read_bytes(path)?;
     let mut file = parse_mesh(&bytes, format, path)?;
@@ -154,7 +162,9 @@ pub fn read_mesh(path: &Path) -> Result<MeshFile, ReadError> {
                     Ok(d) => {
                         file.materials.extend(d.materials);
                         file.warnings.extend(
-                            d.warnings.into_iter().map(|(at, m)| format!("{}:{at}: {m}", mtl_path.display())),
+                            d.warnings
+                                .into_iter()
+                                .map(|(at, m)| format!("{}:{at}: {m}", mtl_path.display())),
                         );
                     }
                     Err(e) => file.warnings.push(format!("{}:{e}", mtl_path.display())),
@@ -177,9 +187,15 @@ pub fn read_mesh(path: &Path) -> Result<MeshFile, ReadError> {
 pub fn parse_mesh(bytes: &[u8], format: MeshFormat, name: &Path) -> Result<MeshFile, ReadError> {
     match format {
         MeshFormat::Obj => {
-            let d = read_obj(bytes).map_err(|source| ReadError::Obj { path: name.to_path_buf(), source })?;
-            let mut warnings: Vec<String> =
-                d.warnings.iter().map(|w| format!("{}:{w}", name.display())).collect();
+            let d = read_obj(bytes).map_err(|source| ReadError::Obj {
+                path: name.to_path_buf(),
+                source,
+            })?;
+            let mut warnings: Vec<String> = d
+                .warnings
+                .iter()
+                .map(|w| format!("{}:{w}", name.display()))
+                .collect();
             if d.warning_count > d.warnings.len() {
                 warnings.push(format!(
                     "{}: {} more warnings not shown",
@@ -187,11 +203,24 @@ pub fn parse_mesh(bytes: &[u8], format: MeshFormat, name: &Path) -> Result<MeshF
                     d.warning_count - d.warnings.len()
                 ));
             }
-            Ok(MeshFile { mesh: d.mesh, format, materials: Vec::new(), warnings })
+            Ok(MeshFile {
+                mesh: d.mesh,
+                format,
+                materials: Vec::new(),
+                warnings,
+            })
         }
         MeshFormat::Ply => {
-            let mesh = read_ply(bytes).map_err(|source| ReadError::Ply { path: name.to_path_buf(), source })?;
-            Ok(MeshFile { mesh, format, materials: Vec::new(), warnings: Vec::new() })
+            let mesh = read_ply(bytes).map_err(|source| ReadError::Ply {
+                path: name.to_path_buf(),
+                source,
+            })?;
+            Ok(MeshFile {
+                mesh,
+                format,
+                materials: Vec::new(),
+                warnings: Vec::new(),
+            })
         }
     }
 }
@@ -213,9 +242,14 @@ impl core::ops::Deref for Bytes {
 }
 
 fn read_bytes(path: &Path) -> Result<Bytes, ReadError> {
-    let io_err = |source| ReadError::Io { path: path.to_path_buf(), source };
+    let io_err = |source| ReadError::Io {
+        path: path.to_path_buf(),
+        source,
+    };
     if path.is_dir() {
-        return Err(ReadError::IsDirectory { path: path.to_path_buf() });
+        return Err(ReadError::IsDirectory {
+            path: path.to_path_buf(),
+        });
     }
     let file = std::fs::File::open(path).map_err(io_err)?;
     let meta = file.metadata().map_err(io_err)?;

@@ -155,7 +155,9 @@ pub fn read_mtl(bytes: &[u8]) -> Result<MtlData, MtlError> {
         line_no += 1;
         let nl = memchr::memchr(b'\n', &bytes[pos..]).map_or(bytes.len(), |p| pos + p);
         let start = pos;
-        let mut line = bytes[pos..nl].strip_suffix(b"\r").unwrap_or(&bytes[pos..nl]);
+        let mut line = bytes[pos..nl]
+            .strip_suffix(b"\r")
+            .unwrap_or(&bytes[pos..nl]);
         pos = nl + 1;
         let first_line = line_no;
         if line.last() == Some(&b'\\') {
@@ -164,7 +166,9 @@ pub fn read_mtl(bytes: &[u8]) -> Result<MtlData, MtlError> {
             while pos < bytes.len() {
                 line_no += 1;
                 let nl2 = memchr::memchr(b'\n', &bytes[pos..]).map_or(bytes.len(), |p| pos + p);
-                let next = bytes[pos..nl2].strip_suffix(b"\r").unwrap_or(&bytes[pos..nl2]);
+                let next = bytes[pos..nl2]
+                    .strip_suffix(b"\r")
+                    .unwrap_or(&bytes[pos..nl2]);
                 pos = nl2 + 1;
                 joined.push(b' ');
                 if let Some(n) = next.strip_suffix(b"\\") {
@@ -176,7 +180,11 @@ pub fn read_mtl(bytes: &[u8]) -> Result<MtlData, MtlError> {
             }
             line = &joined;
         }
-        let ctx = Ctx { line, line_no: first_line, joined: line.as_ptr() != bytes[start..].as_ptr() };
+        let ctx = Ctx {
+            line,
+            line_no: first_line,
+            joined: line.as_ptr() != bytes[start..].as_ptr(),
+        };
         statement(&mut data, &mut tr, &ctx)?;
     }
     finish_material(&mut data, &mut tr);
@@ -196,11 +204,17 @@ impl Ctx<'_> {
         } else {
             (s.as_ptr() as usize).saturating_sub(self.line.as_ptr() as usize) + 1
         };
-        Location::Text { line: self.line_no, col: u32::try_from(col).unwrap_or(u32::MAX) }
+        Location::Text {
+            line: self.line_no,
+            col: u32::try_from(col).unwrap_or(u32::MAX),
+        }
     }
 
     fn err(&self, s: &[u8], message: String) -> MtlError {
-        MtlError::Syntax { at: self.at(s), message }
+        MtlError::Syntax {
+            at: self.at(s),
+            message,
+        }
     }
 }
 
@@ -236,7 +250,10 @@ fn statement(data: &mut MtlData, tr: &mut Option<f32>, ctx: &Ctx<'_>) -> Result<
     if !known {
         data.warnings.push((
             ctx.at(kw),
-            format!("unknown statement '{}' skipped", String::from_utf8_lossy(&kw[..kw.len().min(32)])),
+            format!(
+                "unknown statement '{}' skipped",
+                String::from_utf8_lossy(&kw[..kw.len().min(32)])
+            ),
         ));
         return Ok(());
     }
@@ -252,7 +269,10 @@ fn statement(data: &mut MtlData, tr: &mut Option<f32>, ctx: &Ctx<'_>) -> Result<
             if first == b"spectral" || first == b"xyz" {
                 data.warnings.push((
                     ctx.at(first),
-                    format!("'{}' colours are not supported; statement skipped", String::from_utf8_lossy(first)),
+                    format!(
+                        "'{}' colours are not supported; statement skipped",
+                        String::from_utf8_lossy(first)
+                    ),
                 ));
                 return Ok(());
             }
@@ -278,7 +298,15 @@ fn statement(data: &mut MtlData, tr: &mut Option<f32>, ctx: &Ctx<'_>) -> Result<
             let (tok, _) = split_token(rest);
             let v = parse_i64(tok)
                 .and_then(|v| u32::try_from(v).ok())
-                .ok_or_else(|| ctx.err(tok, format!("expected an illumination model number after 'illum', found '{}'", String::from_utf8_lossy(tok))))?;
+                .ok_or_else(|| {
+                    ctx.err(
+                        tok,
+                        format!(
+                            "expected an illumination model number after 'illum', found '{}'",
+                            String::from_utf8_lossy(tok)
+                        ),
+                    )
+                })?;
             m.illum = Some(v);
         }
         _ => {
@@ -313,8 +341,17 @@ fn map_kind(kw: &[u8]) -> Option<MapKind> {
 fn num(ctx: &Ctx<'_>, what: &str, tok: &[u8]) -> Result<f32, MtlError> {
     match parse_f32(tok) {
         Some(v) if v.is_finite() => Ok(v),
-        _ if tok.is_empty() => Err(ctx.err(tok, format!("expected a number for {what}, found the end of the line"))),
-        _ => Err(ctx.err(tok, format!("expected a number for {what}, found '{}'", String::from_utf8_lossy(&tok[..tok.len().min(40)])))),
+        _ if tok.is_empty() => Err(ctx.err(
+            tok,
+            format!("expected a number for {what}, found the end of the line"),
+        )),
+        _ => Err(ctx.err(
+            tok,
+            format!(
+                "expected a number for {what}, found '{}'",
+                String::from_utf8_lossy(&tok[..tok.len().min(40)])
+            ),
+        )),
     }
 }
 
@@ -342,12 +379,24 @@ fn on_off(ctx: &Ctx<'_>, opt: &[u8], tok: &[u8]) -> Result<bool, MtlError> {
     match tok {
         b"on" => Ok(true),
         b"off" => Ok(false),
-        _ => Err(ctx.err(tok, format!("expected 'on' or 'off' after '{}', found '{}'", String::from_utf8_lossy(opt), String::from_utf8_lossy(tok)))),
+        _ => Err(ctx.err(
+            tok,
+            format!(
+                "expected 'on' or 'off' after '{}', found '{}'",
+                String::from_utf8_lossy(opt),
+                String::from_utf8_lossy(tok)
+            ),
+        )),
     }
 }
 
 /// Up to three numbers `u [v [w]]`; missing ones default to `default`.
-fn triple<'a>(ctx: &Ctx<'_>, opt: &[u8], mut rest: &'a [u8], default: f32) -> Result<([f32; 3], &'a [u8]), MtlError> {
+fn triple<'a>(
+    ctx: &Ctx<'_>,
+    opt: &[u8],
+    mut rest: &'a [u8],
+    default: f32,
+) -> Result<([f32; 3], &'a [u8]), MtlError> {
     let what = format!("'{}'", String::from_utf8_lossy(opt));
     let mut v = [default; 3];
     for (i, slot) in v.iter_mut().enumerate() {
@@ -357,7 +406,15 @@ fn triple<'a>(ctx: &Ctx<'_>, opt: &[u8], mut rest: &'a [u8], default: f32) -> Re
                 *slot = x;
                 rest = after;
             }
-            _ if i == 0 => return Err(ctx.err(tok, format!("expected a number for {what}, found '{}'", String::from_utf8_lossy(tok)))),
+            _ if i == 0 => {
+                return Err(ctx.err(
+                    tok,
+                    format!(
+                        "expected a number for {what}, found '{}'",
+                        String::from_utf8_lossy(tok)
+                    ),
+                ))
+            }
             _ => break,
         }
     }
@@ -383,7 +440,15 @@ fn texture_map(ctx: &Ctx<'_>, kind: MapKind, mut rest: &[u8]) -> Result<TextureM
             b"-imfchan" => {
                 o.channel = match arg {
                     [c @ (b'r' | b'g' | b'b' | b'm' | b'l' | b'z')] => Some(char::from(*c)),
-                    _ => return Err(ctx.err(arg, format!("expected one of r g b m l z after '-imfchan', found '{}'", String::from_utf8_lossy(arg)))),
+                    _ => {
+                        return Err(ctx.err(
+                            arg,
+                            format!(
+                                "expected one of r g b m l z after '-imfchan', found '{}'",
+                                String::from_utf8_lossy(arg)
+                            ),
+                        ))
+                    }
                 }
             }
             b"-mm" => {
@@ -407,12 +472,26 @@ fn texture_map(ctx: &Ctx<'_>, kind: MapKind, mut rest: &[u8]) -> Result<TextureM
                 o.resolution = Some(
                     parse_i64(arg)
                         .and_then(|v| u32::try_from(v).ok())
-                        .ok_or_else(|| ctx.err(arg, format!("expected a resolution after '-texres', found '{}'", String::from_utf8_lossy(arg))))?,
+                        .ok_or_else(|| {
+                            ctx.err(
+                                arg,
+                                format!(
+                                    "expected a resolution after '-texres', found '{}'",
+                                    String::from_utf8_lossy(arg)
+                                ),
+                            )
+                        })?,
                 );
             }
             b"-type" => o.map_type = Some(String::from_utf8_lossy(arg).into_owned()),
             _ => {
-                return Err(ctx.err(tok, format!("unknown texture option '{}'", String::from_utf8_lossy(&tok[..tok.len().min(32)]))));
+                return Err(ctx.err(
+                    tok,
+                    format!(
+                        "unknown texture option '{}'",
+                        String::from_utf8_lossy(&tok[..tok.len().min(32)])
+                    ),
+                ));
             }
         }
     }
@@ -420,7 +499,11 @@ fn texture_map(ctx: &Ctx<'_>, kind: MapKind, mut rest: &[u8]) -> Result<TextureM
     if path.is_empty() {
         return Err(ctx.err(rest, "expected a texture file name".into()));
     }
-    Ok(TextureMap { kind, path: String::from_utf8_lossy(path).into_owned(), options: o })
+    Ok(TextureMap {
+        kind,
+        path: String::from_utf8_lossy(path).into_owned(),
+        options: o,
+    })
 }
 
 #[cfg(test)]
@@ -429,7 +512,8 @@ mod tests {
 
     #[test]
     fn reads_materials_and_maps() {
-        let src = b"# test\nnewmtl red\nKa 0 0 0\nKd 1 0 0\r\nKs 0.5\nNs 10\nNi 1.5\nTr 0.25\nillum 2\n\
+        let src =
+            b"# test\nnewmtl red\nKa 0 0 0\nKd 1 0 0\r\nKs 0.5\nNs 10\nNi 1.5\nTr 0.25\nillum 2\n\
 map_Kd -s 2 2 -o 0.5 -clamp on tex/red wall.png\nbump -bm 0.3 -imfchan l bump.png\n\
 newmtl glass\nd 0.1\nTr 0.5\nKe 1 \\\n 2 3\nnorm n.png\nmap_d -mm 0.1 0.9 a.png\nfoo bar\n";
         let d = read_mtl(src).unwrap();
@@ -465,18 +549,32 @@ newmtl glass\nd 0.1\nTr 0.5\nKe 1 \\\n 2 3\nnorm n.png\nmap_d -mm 0.1 0.9 a.png\
         let e = read_mtl(b"newmtl a\nKd 1 x 0\n").unwrap_err();
         assert_eq!(e.to_string(), "2:6: expected a number for 'Kd', found 'x'");
         let e = read_mtl(b"Kd 1 1 1\n").unwrap_err();
-        assert_eq!(e, MtlError::NoMaterial { at: Location::Text { line: 1, col: 1 }, statement: "Kd".into() });
+        assert_eq!(
+            e,
+            MtlError::NoMaterial {
+                at: Location::Text { line: 1, col: 1 },
+                statement: "Kd".into()
+            }
+        );
         let e = read_mtl(b"newmtl a\nmap_Kd -clamp maybe x.png\n").unwrap_err();
-        assert!(e.to_string().starts_with("2:15: expected 'on' or 'off'"), "{e}");
+        assert!(
+            e.to_string().starts_with("2:15: expected 'on' or 'off'"),
+            "{e}"
+        );
         let e = read_mtl(b"newmtl a\nmap_Kd -s 1\n").unwrap_err();
-        assert!(e.to_string().contains("expected a texture file name"), "{e}");
+        assert!(
+            e.to_string().contains("expected a texture file name"),
+            "{e}"
+        );
         assert!(read_mtl(b"newmtl\n").is_err());
         assert!(read_mtl(b"newmtl a\nillum -1\n").is_err());
     }
 
     #[test]
     fn corpus_mtl_files_parse() {
-        let Some(dir) = luxel_testkit::shared_data("meshes") else { return };
+        let Some(dir) = luxel_testkit::shared_data("meshes") else {
+            return;
+        };
         for name in ["cube.mtl", "cornell_box.mtl"] {
             let bytes = std::fs::read(dir.join(name)).unwrap();
             let d = read_mtl(&bytes).unwrap();

@@ -23,8 +23,9 @@
 //!   triangles (alternating winding, degenerate triangles dropped).
 //! * Every other element and property is skipped (lists included).
 //!
-//! ASCII bodies are read as whitespace-separated tokens (line breaks are not significant);
-//! data after the last element is ignored in all encodings.
+//! ASCII bodies are read as whitespace-separated tokens (line breaks are not significant),
+//! and values of skipped properties are not checked; data after the last element is ignored
+//! in all encodings.
 //!
 //! Errors ([`PlyError`]) carry a [`Location`]: line and column in the header and in ASCII
 //! bodies, a byte offset in binary bodies. No input makes the reader panic, and it allocates
@@ -112,7 +113,7 @@ pub enum PlyError {
     },
     /// The body holds fewer elements than the header promises.
     #[error(
-        "{location}: file ends inside element '{element}' {index} (counting from 0), but the \
+        "{location}: file ends at element '{element}' {index} (counting from 0), but the \
          header promises {count}"
     )]
     Truncated {
@@ -436,7 +437,10 @@ fn parse_type(line_no: u32, line: &[u8], w: Option<&(u32, &[u8])>) -> Result<Sca
             header_error(
                 line_no,
                 col,
-                format!("expected a property type ({TYPE_NAMES}), found {}", quoted(word)),
+                format!(
+                    "expected a property type ({TYPE_NAMES}), found {}",
+                    quoted(word)
+                ),
             )
         }),
         None => Err(header_error(
@@ -461,9 +465,7 @@ fn expect_end(line_no: u32, w: Option<&(u32, &[u8])>, after: &str) -> Result<(),
 
 fn parse_header(bytes: &[u8]) -> Result<Header, PlyError> {
     if bytes.is_empty() {
-        return Err(PlyError::Empty {
-            location: at(1, 1),
-        });
+        return Err(PlyError::Empty { location: at(1, 1) });
     }
     let mut pos = 0usize;
     let mut line_no = 0u32;
@@ -531,7 +533,10 @@ fn parse_header(bytes: &[u8]) -> Result<Header, PlyError> {
                         return Err(header_error(
                             line_no,
                             other.map_or(end_col(line), |w| w.0),
-                            format!("expected version '1.0' after the format, found {}", found(other)),
+                            format!(
+                                "expected version '1.0' after the format, found {}",
+                                found(other)
+                            ),
                         ))
                     }
                 }
@@ -677,7 +682,11 @@ fn parse_header(bytes: &[u8]) -> Result<Header, PlyError> {
 
 /// Finds the list property holding a face's vertex indices.
 fn index_property(el: &Element, names: &[&[u8]]) -> Result<usize, PlyError> {
-    let Some(i) = el.props.iter().position(|p| names.contains(&p.name.as_slice())) else {
+    let Some(i) = el
+        .props
+        .iter()
+        .position(|p| names.contains(&p.name.as_slice()))
+    else {
         return Err(header_error(
             el.line,
             1,
@@ -715,10 +724,14 @@ fn index_property(el: &Element, names: &[&[u8]]) -> Result<usize, PlyError> {
 /// Maps the vertex element's properties to slots.
 fn vertex_layout(el: &Element) -> Result<VertexLayout, PlyError> {
     let scalar = |name: &[u8]| {
-        el.props.iter().enumerate().rev().find_map(|(i, p)| match p.kind {
-            PropKind::Scalar(t) if p.name == name => Some((i, t)),
-            _ => None,
-        })
+        el.props
+            .iter()
+            .enumerate()
+            .rev()
+            .find_map(|(i, p)| match p.kind {
+                PropKind::Scalar(t) if p.name == name => Some((i, t)),
+                _ => None,
+            })
     };
     let mut layout = VertexLayout {
         slots: vec![None; el.props.len()],
@@ -815,6 +828,11 @@ trait Source {
     /// Skips `count` records of `size` bytes at once if the encoding allows it; `Err` holds the
     /// record the input ends in.
     fn skip_records(&mut self, _count: u64, _size: usize) -> Option<Result<(), u64>> {
+        None
+    }
+    /// Reads a face element whose only property is its index list in one pass, if the
+    /// encoding allows it.
+    fn index_lists(&mut self, _el: &Element, _out: &mut Builder) -> Option<Result<(), PlyError>> {
         None
     }
     /// Reads a vertex element whose properties are all scalars in one pass, if the encoding
@@ -942,6 +960,62 @@ impl<const BIG: bool> Source for Binary<'_, BIG> {
         Some(self.block(count, size).map(|_| ()))
     }
 
+    fn index_lists(&mut self, el: &Element, out: &mut Builder) -> Option<Result<(), PlyError>> {
+        let [Property {
+            kind: PropKind::List { count, item },
+            ..
+        }] = el.props.as_slice()
+        else {
+            return None;
+        };
+        let (count_size, item_size) = (count.size(), item.size());
+        // Every face takes at least a length and 3 indices.
+        let cap = self.remaining() / (count_size + 3 * item_size);
+        let cap = usize::try_from(el.count).unwrap_or(usize::MAX).min(cap);
+        out.face_starts.reserve(cap);
+        out.corners.reserve(cap.saturating_mul(3));
+        for face in 0..el.count {
+            let start = self.pos;
+            let Some(len_bytes) = self.bytes.get(start..).and_then(|b| b.get(..count_size)) else {
+                return Some(Err(truncated(self, el, face)));
+            };
+            let n = decode_int::<BIG>(*count, len_bytes);
+            let location = Location::Byte(start as u64);
+            if n < 3 {
+                return Some(Err(match u64::try_from(n) {
+                    Ok(n) => PlyError::FaceTooSmall {
+                        location,
+                        element: el.name.clone(),
+                        face,
+                        count: n,
+                    },
+                    Err(_) => negative_length(location, n),
+                }));
+            }
+            let first = start + count_size;
+            let indices = usize::try_from(n)
+                .ok()
+                .and_then(|n| n.checked_mul(item_size))
+                .and_then(|len| self.bytes.get(first..)?.get(..len));
+            let Some(indices) = indices else {
+                return Some(Err(truncated(self, el, face)));
+            };
+            for (k, b) in indices.chunks_exact(item_size).enumerate() {
+                let index = decode_int::<BIG>(*item, b);
+                let at = Location::Byte((first + k * item_size) as u64);
+                match out.vertex(index, at, el, face) {
+                    Ok(v) => out.corners.push(v),
+                    Err(e) => return Some(Err(e)),
+                }
+            }
+            self.pos = first + indices.len();
+            if let Err(e) = out.end_face(location) {
+                return Some(Err(e));
+            }
+        }
+        Some(Ok(()))
+    }
+
     fn fixed_vertices(
         &mut self,
         el: &Element,
@@ -1060,19 +1134,8 @@ impl Source for Ascii<'_> {
     }
 
     fn end_location(&self) -> Location {
-        let line_start = self.line_start.min(self.bytes.len());
-        let (mut line, mut col_start) = (self.line, line_start);
-        // Account for line breaks between the last token and the end.
-        for (i, &b) in self.bytes[line_start..].iter().enumerate() {
-            if b == b'\n' {
-                line = line.saturating_add(1);
-                col_start = line_start + i + 1;
-            }
-        }
-        at(
-            line,
-            u32::try_from(self.bytes.len() - col_start + 1).unwrap_or(u32::MAX),
-        )
+        // Only needed for an error, so a second pass over the input is fine.
+        Location::of_offset(self.bytes, self.bytes.len())
     }
 
     fn remaining(&self) -> usize {
@@ -1162,16 +1225,18 @@ fn truncated<S: Source + ?Sized>(src: &S, el: &Element, index: u64) -> PlyError 
     }
 }
 
+fn negative_length(location: Location, n: i64) -> PlyError {
+    PlyError::BadNumber {
+        location,
+        expected: "a list length of 0 or more".to_owned(),
+        found: format!("'{n}'"),
+    }
+}
+
 /// Reads a list length, rejecting negative ones.
 fn list_len<S: Source>(src: &mut S, ty: Scalar) -> Result<u64, Fail> {
     let n = src.integer(ty)?;
-    u64::try_from(n).map_err(|_| {
-        Fail::Error(PlyError::BadNumber {
-            location: src.last_location(),
-            expected: "a list length of 0 or more".to_owned(),
-            found: format!("'{n}'"),
-        })
-    })
+    u64::try_from(n).map_err(|_| Fail::Error(negative_length(src.last_location(), n)))
 }
 
 /// Skips property `p` of one record.
@@ -1211,8 +1276,9 @@ fn read_vertices<S: Source>(
     if let Some(result) = src.fixed_vertices(el, layout, out) {
         return result;
     }
-    // Every record takes at least one byte per property (ASCII: a digit and a separator).
-    let cap = src.remaining() / el.props.len().max(1);
+    // Every record takes at least one byte per property in binary, and a character and a
+    // separator in ASCII; reserving for half the binary bound is enough for both.
+    let cap = src.remaining() / (2 * el.props.len()).max(1);
     out.reserve_vertices(usize::try_from(el.count).unwrap_or(usize::MAX).min(cap));
     let mut vals = [0.0f32; SLOTS];
     each_record(src, el, |src, _| {
@@ -1235,6 +1301,9 @@ fn read_faces<S: Source>(
     index_prop: usize,
     out: &mut Builder,
 ) -> Result<(), PlyError> {
+    if let Some(result) = src.index_lists(el, out) {
+        return result;
+    }
     each_record(src, el, |src, face| {
         for (k, p) in el.props.iter().enumerate() {
             let PropKind::List { count, item } = p.kind else {
@@ -1592,10 +1661,18 @@ fn write_binary_body<const BIG: bool, W: Write>(
     wide_counts: bool,
 ) -> std::io::Result<()> {
     fn put<const BIG: bool>(buf: &mut Vec<u8>, x: f32) {
-        buf.extend_from_slice(&if BIG { x.to_be_bytes() } else { x.to_le_bytes() });
+        buf.extend_from_slice(&if BIG {
+            x.to_be_bytes()
+        } else {
+            x.to_le_bytes()
+        });
     }
     fn put_u32<const BIG: bool>(buf: &mut Vec<u8>, x: u32) {
-        buf.extend_from_slice(&if BIG { x.to_be_bytes() } else { x.to_le_bytes() });
+        buf.extend_from_slice(&if BIG {
+            x.to_be_bytes()
+        } else {
+            x.to_le_bytes()
+        });
     }
     let m = f.mesh;
     let mut buf = Vec::with_capacity(1 << 16);
@@ -1658,4 +1735,625 @@ fn write_binary_body<const BIG: bool, W: Write>(
         }
     }
     w.write_all(&buf)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// A header followed by a binary body.
+    fn file(header: &str, body: &[u8]) -> Vec<u8> {
+        let mut v = header.as_bytes().to_vec();
+        v.extend_from_slice(body);
+        v
+    }
+
+    fn err(bytes: &[u8]) -> PlyError {
+        read_ply(bytes).expect_err("expected an error")
+    }
+
+    fn text(line: u32, col: u32) -> Location {
+        Location::Text { line, col }
+    }
+
+    const ASCII_SQUARE: &str = "ply
+format ascii 1.0
+comment a unit square
+obj_info made by hand
+element vertex 4
+property float x
+property float y
+property float z
+property float nx
+property float ny
+property float nz
+property float s
+property float t
+property uchar red
+property uchar green
+property uchar blue
+property uchar alpha
+element face 2
+property list uchar int vertex_indices
+end_header
+0 0 0 0 0 1 0 0 255 0 0 255
+1 0 0 0 0 1 1 0 0 255 0 128
+1 1 0 0 0 1 1 1 0 0 255 0
+0 1 0 0 0 1 0 1 51 51 51 255
+3 0 1 2
+3 0 2 3
+";
+
+    #[test]
+    fn ascii_reads_a_hand_written_file() {
+        let m = read_ply(ASCII_SQUARE.as_bytes()).unwrap();
+        m.validate().unwrap();
+        assert_eq!(m.positions[2], Point3::new(1.0, 1.0, 0.0));
+        assert_eq!(m.normals, vec![Normal3::new(0.0, 0.0, 1.0); 4]);
+        assert_eq!(m.uvs[1], Point2::new(1.0, 0.0));
+        assert_eq!(m.uvs[3], Point2::new(0.0, 1.0));
+        assert_eq!(m.colors[0], Rgb::new(1.0, 0.0, 0.0));
+        assert_eq!(m.colors[3], Rgb::splat(51.0 / 255.0));
+        assert_eq!(m.alphas, vec![1.0, 128.0 / 255.0, 0.0, 1.0]);
+        assert_eq!(m.face_starts, vec![0, 3, 6]);
+        assert_eq!(m.corner_positions, vec![0, 1, 2, 0, 2, 3]);
+        assert_eq!(m.corner_normals, m.corner_positions);
+        assert_eq!(m.corner_uvs, m.corner_positions);
+        assert!(m.weights.is_empty());
+    }
+
+    #[test]
+    fn crlf_headers_and_bodies_are_read() {
+        let crlf = ASCII_SQUARE.replace('\n', "\r\n");
+        assert_eq!(
+            read_ply(crlf.as_bytes()).unwrap(),
+            read_ply(ASCII_SQUARE.as_bytes()).unwrap()
+        );
+        let header = "ply\r\nformat binary_little_endian 1.0\r\nelement vertex 1\r\n\
+                      property float x\r\nproperty float y\r\nproperty float z\r\nend_header\r\n";
+        let mut body = Vec::new();
+        for v in [1.5f32, -2.0, 0.25] {
+            body.extend_from_slice(&v.to_le_bytes());
+        }
+        let m = read_ply(&file(header, &body)).unwrap();
+        assert_eq!(m.positions, vec![Point3::new(1.5, -2.0, 0.25)]);
+    }
+
+    /// Little-endian body with doubles, `int8`/`uint32` aliases, float colours, the
+    /// `vertex_index` alias, and extra properties that must be skipped.
+    #[test]
+    fn binary_little_endian_reads_aliases_and_skips_extras() {
+        let header = "ply
+format binary_little_endian 1.0
+element vertex 3
+property float64 x
+property float64 y
+property float64 z
+property list uint8 int16 junk
+property float32 red
+property float32 green
+property float32 blue
+property uint16 confidence
+element face 1
+property uchar flags
+property list int8 uint32 vertex_index
+property list uchar float texcoord
+end_header
+";
+        let mut body = Vec::new();
+        for (i, p) in [[0.1f64, 0.2, 0.3], [1.0, 0.0, 0.0], [0.0, 1.0, 1e300]]
+            .iter()
+            .enumerate()
+        {
+            for c in p {
+                body.extend_from_slice(&c.to_le_bytes());
+            }
+            // junk: i entries of int16
+            body.push(i as u8);
+            for k in 0..i {
+                body.extend_from_slice(&(k as i16).to_le_bytes());
+            }
+            for c in [0.5f32, 2.0, -1.0] {
+                body.extend_from_slice(&c.to_le_bytes());
+            }
+            body.extend_from_slice(&7u16.to_le_bytes());
+        }
+        body.push(9); // flags
+        body.push(3); // int8 count
+        for i in [2u32, 0, 1] {
+            body.extend_from_slice(&i.to_le_bytes());
+        }
+        body.push(2);
+        body.extend_from_slice(&0.5f32.to_le_bytes());
+        body.extend_from_slice(&0.5f32.to_le_bytes());
+        let m = read_ply(&file(header, &body)).unwrap();
+        assert_eq!(
+            m.positions[0],
+            Point3::new(0.1f64 as f32, 0.2f64 as f32, 0.3f64 as f32)
+        );
+        assert_eq!(m.positions[2], Point3::new(0.0, 1.0, f32::INFINITY));
+        assert_eq!(m.colors, vec![Rgb::new(0.5, 2.0, -1.0); 3]);
+        assert_eq!(m.corner_positions, vec![2, 0, 1]);
+        assert!(m.normals.is_empty() && m.uvs.is_empty() && m.alphas.is_empty());
+    }
+
+    #[test]
+    fn binary_skips_unknown_elements_with_lists() {
+        let header = "ply
+format binary_little_endian 1.0
+element vertex 3
+property float x
+property float y
+property float z
+element edge 2
+property int vertex1
+property list uchar float weights
+property int vertex2
+element material 2
+property uchar ambient_red
+property float power
+element face 1
+property list uchar int vertex_indices
+end_header
+";
+        let mut body = Vec::new();
+        for p in [[0f32, 0.0, 0.0], [1.0, 0.0, 0.0], [0.0, 1.0, 0.0]] {
+            for c in p {
+                body.extend_from_slice(&c.to_le_bytes());
+            }
+        }
+        for n in [3u8, 0] {
+            body.extend_from_slice(&5i32.to_le_bytes());
+            body.push(n);
+            for _ in 0..n {
+                body.extend_from_slice(&1.0f32.to_le_bytes());
+            }
+            body.extend_from_slice(&6i32.to_le_bytes());
+        }
+        body.extend_from_slice(&[1, 0, 0, 0, 0, 2, 0, 0, 0, 0]);
+        body.push(3);
+        for i in [0i32, 1, 2] {
+            body.extend_from_slice(&i.to_le_bytes());
+        }
+        let m = read_ply(&file(header, &body)).unwrap();
+        assert_eq!(m.num_vertices(), 3);
+        assert_eq!(m.face(0), &[0, 1, 2]);
+    }
+
+    #[test]
+    fn big_endian_bytes_match_a_hand_computed_sequence() {
+        let mut m = PolyMesh::from_polygons(
+            vec![
+                Point3::new(1.0, 0.5, -2.0),
+                Point3::ZERO,
+                Point3::new(0.0, 1.0, 0.0),
+            ],
+            &[[0u32, 1, 2]],
+        )
+        .unwrap();
+        m.colors = vec![Rgb::new(1.0, 0.0, 0.2); 3];
+        let options = PlyWriteOptions {
+            format: PlyFormat::BinaryBigEndian,
+            ..PlyWriteOptions::default()
+        };
+        let mut bytes = Vec::new();
+        write_ply(&m, &mut bytes, &options).unwrap();
+        let header = "ply\nformat binary_big_endian 1.0\ncomment written by luxel\n\
+                      element vertex 3\nproperty float x\nproperty float y\nproperty float z\n\
+                      property uchar red\nproperty uchar green\nproperty uchar blue\n\
+                      element face 1\nproperty list uchar int vertex_indices\nend_header\n";
+        #[rustfmt::skip]
+        let body: &[u8] = &[
+            0x3f, 0x80, 0, 0,  0x3f, 0, 0, 0,  0xc0, 0, 0, 0,  255, 0, 51,
+            0, 0, 0, 0,  0, 0, 0, 0,  0, 0, 0, 0,  255, 0, 51,
+            0, 0, 0, 0,  0x3f, 0x80, 0, 0,  0, 0, 0, 0,  255, 0, 51,
+            3,  0, 0, 0, 0,  0, 0, 0, 1,  0, 0, 0, 2,
+        ];
+        assert_eq!(bytes, file(header, body));
+        let back = read_ply(&bytes).unwrap();
+        assert_eq!(back.positions, m.positions);
+        assert_eq!(back.colors, vec![Rgb::new(1.0, 0.0, 51.0 / 255.0); 3]);
+    }
+
+    #[test]
+    fn big_endian_reads_integer_coordinates_and_short_indices() {
+        let header = "ply\nformat binary_big_endian 1.0\nelement vertex 3\nproperty short x\n\
+                      property short y\nproperty int z\nelement face 1\n\
+                      property list ushort ushort vertex_indices\nend_header\n";
+        #[rustfmt::skip]
+        let body: &[u8] = &[
+            0xff, 0xfe,  0, 1,  0, 0, 1, 0,
+            0, 0,  0, 0,  0xff, 0xff, 0xff, 0xff,
+            0x7f, 0xff,  0, 0,  0, 0, 0, 0,
+            0, 3,  0, 2,  0, 1,  0, 0,
+        ];
+        let m = read_ply(&file(header, body)).unwrap();
+        assert_eq!(m.positions[0], Point3::new(-2.0, 1.0, 256.0));
+        assert_eq!(m.positions[1], Point3::new(0.0, 0.0, -1.0));
+        assert_eq!(m.positions[2], Point3::new(32767.0, 0.0, 0.0));
+        assert_eq!(m.face(0), &[2, 1, 0]);
+    }
+
+    #[test]
+    fn uchar_and_float_colours() {
+        let header = |ty: &str| {
+            format!(
+                "ply\nformat ascii 1.0\nelement vertex 1\nproperty float x\nproperty float y\n\
+                 property float z\nproperty {ty} diffuse_red\nproperty {ty} diffuse_green\n\
+                 property {ty} diffuse_blue\nproperty {ty} alpha\nend_header\n"
+            )
+        };
+        let m = read_ply(format!("{}0 0 0 255 51 0 102\n", header("uchar")).as_bytes()).unwrap();
+        assert_eq!(m.colors, vec![Rgb::new(1.0, 0.2, 0.0)]);
+        assert_eq!(m.alphas, vec![0.4]);
+        let m = read_ply(format!("{}0 0 0 0.5 2 -1 0.25\n", header("double")).as_bytes()).unwrap();
+        assert_eq!(m.colors, vec![Rgb::new(0.5, 2.0, -1.0)]);
+        assert_eq!(m.alphas, vec![0.25]);
+        let m = read_ply(format!("{}0 0 0 65535 0 0 0\n", header("ushort")).as_bytes()).unwrap();
+        assert_eq!(m.colors, vec![Rgb::new(1.0, 0.0, 0.0)]);
+    }
+
+    #[test]
+    fn ascii_aliases_and_signed_index_types() {
+        let src = "ply\nformat ascii 1.0\nelement vertex 4\nproperty int8 x\nproperty uint32 y\n\
+                   property float32 z\nproperty float texture_u\nproperty float texture_v\n\
+                   element face 1\nproperty list int16 int8 vertex_index\nend_header\n\
+                   -1 4000000000 0.5 0.25 0.75\n0 0 0 0 0\n1 1 1 1 1\n2 2 2 2 2\n4 3 2 1 0\n";
+        let m = read_ply(src.as_bytes()).unwrap();
+        assert_eq!(m.positions[0], Point3::new(-1.0, 4e9, 0.5));
+        assert_eq!(m.uvs[0], Point2::new(0.25, 0.75));
+        assert_eq!(m.face(0), &[3, 2, 1, 0]);
+    }
+
+    #[test]
+    fn tristrips_become_triangles() {
+        let src = "ply\nformat ascii 1.0\nelement vertex 4\nproperty float x\nproperty float y\n\
+                   property float z\nelement tristrips 1\nproperty list int int vertex_indices\n\
+                   end_header\n0 0 0\n1 0 0\n0 1 0\n1 1 0\n9 0 1 2 3 -1 3 2 1 1\n";
+        let m = read_ply(src.as_bytes()).unwrap();
+        // Strip 0 1 2 3 gives (0 1 2) and (2 1 3); strip 3 2 1 1 gives (3 2 1) and a dropped
+        // degenerate triangle.
+        assert_eq!(
+            m.faces().collect::<Vec<_>>(),
+            vec![&[0, 1, 2], &[2, 1, 3], &[3, 2, 1]]
+        );
+    }
+
+    #[test]
+    fn point_clouds_and_elements_without_properties() {
+        let src = "ply\nformat ascii 1.0\nelement vertex 2\nproperty float x\nproperty float y\n\
+                   property float z\nproperty float nx\nproperty float ny\nproperty float nz\n\
+                   element nothing 18446744073709551615\nend_header\n1 2 3 0 0 1\n4 5 6 0 1 0";
+        let m = read_ply(src.as_bytes()).unwrap();
+        assert_eq!(
+            m.positions,
+            vec![Point3::new(1.0, 2.0, 3.0), Point3::new(4.0, 5.0, 6.0)]
+        );
+        assert_eq!(m.normals[1], Normal3::new(0.0, 1.0, 0.0));
+        assert_eq!(m.num_faces(), 0);
+        assert!(m.corner_normals.is_empty());
+    }
+
+    // --- errors -------------------------------------------------------------------------------
+
+    const XYZ: &str = "property float x\nproperty float y\nproperty float z\n";
+
+    #[test]
+    fn empty_and_non_ply_files() {
+        assert_eq!(
+            err(b""),
+            PlyError::Empty {
+                location: text(1, 1)
+            }
+        );
+        let e = err(b"solid cube\nfacet normal 0 0 1\n");
+        assert_eq!(
+            e,
+            PlyError::NotPly {
+                location: text(1, 1),
+                found: "'solid cube'".into()
+            }
+        );
+        assert_eq!(
+            e.to_string(),
+            "1:1: expected 'ply' on the first line, found 'solid cube'"
+        );
+        let e = err(b"\x89PNG\r\n\x1a\n\0\0\0\rIHDR");
+        assert!(matches!(e, PlyError::NotPly { ref found, .. } if found == "'\u{fffd}PNG'"));
+        assert!(
+            matches!(err(b"\n"), PlyError::NotPly { ref found, .. } if found == "an empty line")
+        );
+    }
+
+    #[test]
+    fn header_errors_name_line_and_column() {
+        let e = err(b"ply\nformat binary_middle_endian 1.0\n");
+        assert_eq!(
+            e,
+            PlyError::UnknownFormat {
+                location: text(2, 8),
+                found: "'binary_middle_endian'".into()
+            }
+        );
+        let e = err(b"ply\nformat ascii 2.0\n");
+        assert!(matches!(e, PlyError::Header { location, .. } if location == text(2, 14)));
+        assert_eq!(
+            e.to_string(),
+            "2:14: expected version '1.0' after the format, found '2.0'"
+        );
+        let e = err(b"ply\nformat ascii 1.0\nelement vertex 1\nproperty flaot x\n");
+        assert_eq!(e.location(), text(4, 10));
+        assert_eq!(
+            e.to_string(),
+            format!("4:10: expected a property type ({TYPE_NAMES}), found 'flaot'")
+        );
+        let e = err(b"ply\nformat ascii 1.0\nelement vertex lots\n");
+        assert_eq!(
+            e.to_string(),
+            "3:16: expected an element count (a whole number), found 'lots'"
+        );
+        let e = err(b"ply\nformat ascii 1.0\nelement vertex\n");
+        assert!(matches!(e, PlyError::Header { location, .. } if location == text(3, 15)));
+        let e = err(b"ply\nformat ascii 1.0\nproperty float x\n");
+        assert!(matches!(e, PlyError::Header { location, .. } if location == text(3, 1)));
+        let e = err(b"ply\nformat ascii 1.0\nelemnt vertex 1\n");
+        assert!(e.to_string().starts_with("3:1: expected a header keyword"));
+        let e =
+            err(b"ply\nformat ascii 1.0\nelement face 1\nproperty list float int vertex_indices\n");
+        assert!(matches!(e, PlyError::Header { location, .. } if location == text(4, 15)));
+        let e = err(b"ply\nformat ascii 1.0\nelement vertex 1\nproperty float x y\n");
+        assert!(matches!(e, PlyError::Header { location, .. } if location == text(4, 18)));
+    }
+
+    #[test]
+    fn header_must_declare_what_the_reader_needs() {
+        let e = err(b"ply\nformat ascii 1.0\nelement vertex 1\nproperty float x\n");
+        assert_eq!(
+            e,
+            PlyError::UnterminatedHeader {
+                location: text(5, 1)
+            }
+        );
+        let e = err(b"ply\nelement vertex 0\nend_header\n");
+        assert!(matches!(e, PlyError::Header { location, ref message }
+            if location == text(3, 1) && message.contains("'format'")));
+        let e = err(b"ply\nformat ascii 1.0\nelement face 0\nproperty list uchar int vertex_indices\nend_header\n");
+        assert!(e.to_string().contains("'element vertex'"));
+        let e = err(b"ply\nformat ascii 1.0\nelement vertex 0\nproperty float x\nproperty float z\nend_header\n");
+        assert_eq!(
+            e.to_string(),
+            "3:1: expected a scalar property 'y' in element 'vertex' (a vertex needs x, y and \
+             z), found none"
+        );
+        let src = format!("ply\nformat ascii 1.0\nelement vertex 0\n{XYZ}element face 0\nproperty int vertex_indices\nend_header\n");
+        assert!(
+            matches!(err(src.as_bytes()), PlyError::Header { location, .. } if location == text(8, 1))
+        );
+        let src = format!("ply\nformat ascii 1.0\nelement vertex 0\n{XYZ}element face 0\nproperty list uchar int corners\nend_header\n");
+        assert!(
+            matches!(err(src.as_bytes()), PlyError::Header { location, .. } if location == text(7, 1))
+        );
+        let src = format!(
+            "ply\nformat ascii 1.0\nelement vertex 0\n{XYZ}element vertex 0\n{XYZ}end_header\n"
+        );
+        assert!(
+            matches!(err(src.as_bytes()), PlyError::Header { location, .. } if location == text(7, 1))
+        );
+        let src = format!("ply\nformat ascii 1.0\nelement vertex 4294967296\n{XYZ}end_header\n");
+        assert!(
+            matches!(err(src.as_bytes()), PlyError::TooLarge { location, .. } if location == text(3, 1))
+        );
+    }
+
+    #[test]
+    fn ascii_body_errors_name_line_and_column() {
+        let head = format!("ply\nformat ascii 1.0\nelement vertex 3\n{XYZ}property uchar red\nproperty uchar green\nproperty uchar blue\nelement face 1\nproperty list uchar int vertex_indices\nend_header\n");
+        // The body starts on line 13.
+        let e = err(format!("{head}0 0 0 1 1 1\n1 0 abc 1 1 1\n").as_bytes());
+        assert_eq!(
+            e,
+            PlyError::BadNumber {
+                location: text(14, 5),
+                expected: "a float (a number)".into(),
+                found: "'abc'".into()
+            }
+        );
+        let e = err(format!("{head}0 0 0 1.5 1 1\n").as_bytes());
+        assert_eq!(
+            e.to_string(),
+            "13:7: expected a uchar (a whole number from 0 to 255), found '1.5'"
+        );
+        let e = err(format!("{head}0 0 0 256 1 1\n").as_bytes());
+        assert_eq!(e.location(), text(13, 7));
+        let body = "0 0 0 1 1 1\n1 0 0 1 1 1\n0 1 0 1 1 1\n";
+        let e = err(format!("{head}{body}3 0 1 7\n").as_bytes());
+        assert_eq!(
+            e,
+            PlyError::IndexOutOfRange {
+                location: text(16, 7),
+                element: "face".into(),
+                face: 0,
+                index: 7,
+                vertex_count: 3
+            }
+        );
+        assert_eq!(
+            e.to_string(),
+            "16:7: face 0 references vertex 7, but the file has 3 vertices (indices start at 0)"
+        );
+        let e = err(format!("{head}{body}3 0 -1 2\n").as_bytes());
+        assert!(
+            matches!(e, PlyError::IndexOutOfRange { index: -1, location, .. } if location == text(16, 5))
+        );
+        let e = err(format!("{head}{body}  2 0 1\n").as_bytes());
+        assert_eq!(
+            e,
+            PlyError::FaceTooSmall {
+                location: text(16, 3),
+                element: "face".into(),
+                face: 0,
+                count: 2
+            }
+        );
+        let e = err(format!("{head}{body}3 0 1").as_bytes());
+        assert_eq!(
+            e,
+            PlyError::Truncated {
+                location: text(16, 6),
+                element: "face".into(),
+                index: 0,
+                count: 1
+            }
+        );
+        let e = err(format!("{head}0 0 0 1 1 1\n\n").as_bytes());
+        assert_eq!(
+            e.to_string(),
+            "15:1: file ends at element 'vertex' 1 (counting from 0), but the header \
+             promises 3"
+        );
+    }
+
+    #[test]
+    fn absurd_counts_fail_without_allocating() {
+        let src = format!("ply\nformat ascii 1.0\nelement vertex 1\n{XYZ}element face 18446744073709551615\nproperty list uint uint vertex_indices\nend_header\n0 0 0\n4294967295 0 0 0\n");
+        assert!(matches!(
+            err(src.as_bytes()),
+            PlyError::Truncated { index: 0, .. }
+        ));
+        let header = format!(
+            "ply\nformat binary_little_endian 1.0\nelement vertex 4294967295\n{XYZ}end_header\n"
+        );
+        let bytes = file(&header, &[0; 30]);
+        assert_eq!(
+            err(&bytes),
+            PlyError::Truncated {
+                location: Location::Byte(bytes.len() as u64),
+                element: "vertex".into(),
+                index: 2,
+                count: 4_294_967_295
+            }
+        );
+        assert_eq!(
+            err(&bytes).to_string(),
+            format!(
+                "byte {}: file ends at element 'vertex' 2 (counting from 0), but the header \
+                 promises 4294967295",
+                bytes.len()
+            )
+        );
+        let header = format!("ply\nformat binary_little_endian 1.0\nelement vertex 0\n{XYZ}element face 1\nproperty list uint int vertex_indices\nend_header\n");
+        let bytes = file(&header, &[0xff, 0xff, 0xff, 0xff, 0, 0]);
+        assert!(matches!(err(&bytes), PlyError::Truncated { index: 0, .. }));
+        let header = "ply\nformat binary_little_endian 1.0\nelement vertex 0\nproperty float x\n\
+                      property float y\nproperty float z\nelement blob 18446744073709551615\n\
+                      property list uint double data\nproperty double w\nend_header\n";
+        let bytes = file(header, &[0xff, 0xff, 0xff, 0xff, 0, 0]);
+        assert!(matches!(err(&bytes), PlyError::Truncated { index: 0, .. }));
+    }
+
+    #[test]
+    fn binary_body_errors_give_byte_offsets() {
+        let header = format!("ply\nformat binary_little_endian 1.0\nelement vertex 3\n{XYZ}element face 2\nproperty list char int vertex_indices\nend_header\n");
+        let start = header.len();
+        let mut body = vec![0u8; 36];
+        body.push(3);
+        for i in [0i32, 1, 3] {
+            body.extend_from_slice(&i.to_le_bytes());
+        }
+        let e = err(&file(&header, &body));
+        assert_eq!(
+            e,
+            PlyError::IndexOutOfRange {
+                location: Location::Byte((start + 36 + 1 + 8) as u64),
+                element: "face".into(),
+                face: 0,
+                index: 3,
+                vertex_count: 3
+            }
+        );
+        body.truncate(36);
+        body.push(0xff);
+        let e = err(&file(&header, &body));
+        assert_eq!(
+            e,
+            PlyError::BadNumber {
+                location: Location::Byte((start + 36) as u64),
+                expected: "a list length of 0 or more".into(),
+                found: "'-1'".into()
+            }
+        );
+        assert!(e.to_string().starts_with(&format!("byte {}: ", start + 36)));
+        body.truncate(36);
+        body.push(3);
+        body.extend_from_slice(&[0; 12]);
+        body.push(1);
+        let e = err(&file(&header, &body));
+        assert!(
+            matches!(e, PlyError::FaceTooSmall { face: 1, count: 1, location, .. }
+            if location == Location::Byte((start + 36 + 13) as u64))
+        );
+    }
+
+    /// Every prefix of a valid file is an error, never a panic; prefixes that end in the body
+    /// report the end of the input; the whole file (and the file with trailing bytes) reads.
+    #[test]
+    fn every_truncation_errors() {
+        let mut m = read_ply(ASCII_SQUARE.as_bytes()).unwrap();
+        m.push_face(&[3, 2, 1, 0]);
+        m.corner_uvs.clone_from(&m.corner_positions);
+        m.corner_normals.clone_from(&m.corner_positions);
+        for format in [
+            PlyFormat::Ascii,
+            PlyFormat::BinaryLittleEndian,
+            PlyFormat::BinaryBigEndian,
+        ] {
+            let mut bytes = Vec::new();
+            let options = PlyWriteOptions {
+                format,
+                ..PlyWriteOptions::default()
+            };
+            write_ply(&m, &mut bytes, &options).unwrap();
+            let body_start = parse_header(&bytes).unwrap().body_start;
+            // An ASCII cut inside or after the last number still reads (as a shorter number).
+            let last_number = bytes[..bytes.len() - 1]
+                .iter()
+                .rposition(|&b| b == b' ')
+                .unwrap_or(0);
+            for len in 0..bytes.len() {
+                let cut = &bytes[..len];
+                if format == PlyFormat::Ascii && len > last_number + 1 {
+                    assert!(read_ply(cut).is_ok(), "{len}");
+                    continue;
+                }
+                let e = read_ply(cut).expect_err("a truncated file must not read");
+                // Without its final line break the header is still complete.
+                if len + 1 < body_start {
+                    assert!(!matches!(e, PlyError::Truncated { .. }), "{len}: {e}");
+                } else if format == PlyFormat::Ascii {
+                    assert!(matches!(e, PlyError::Truncated { .. }), "{len}: {e}");
+                    assert_eq!(e.location(), Location::of_offset(cut, len), "{len}: {e}");
+                } else {
+                    let PlyError::Truncated {
+                        location, count, ..
+                    } = e
+                    else {
+                        panic!("{len}: {e}");
+                    };
+                    assert_eq!(location, Location::Byte(len as u64));
+                    assert!(count == 4 || count == 3);
+                }
+            }
+            assert_eq!(read_ply(&bytes).unwrap(), m);
+            bytes.extend_from_slice(b"\n\0trailing");
+            assert_eq!(read_ply(&bytes).unwrap(), m);
+        }
+    }
+
+    #[test]
+    fn write_rejects_invalid_meshes() {
+        let mut m = PolyMesh::new();
+        m.push_face(&[0, 1, 2]);
+        let e = write_ply(&m, Vec::new(), &PlyWriteOptions::default()).unwrap_err();
+        assert!(matches!(e, PlyWriteError::InvalidMesh(_)));
+    }
 }

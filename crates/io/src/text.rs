@@ -32,62 +32,103 @@ pub(crate) fn split_token(s: &[u8]) -> (&[u8], &[u8]) {
 /// Exact powers of ten in `f32` (10^10 = 2^10 * 5^10 and 5^10 < 2^24, so all are exact).
 const POW10_F32: [f32; 11] = [1e0, 1e1, 1e2, 1e3, 1e4, 1e5, 1e6, 1e7, 1e8, 1e9, 1e10];
 
+/// Exact powers of ten in `f64` (5^22 < 2^53).
+const POW10_F64: [f64; 23] = [
+    1e0, 1e1, 1e2, 1e3, 1e4, 1e5, 1e6, 1e7, 1e8, 1e9, 1e10, 1e11, 1e12, 1e13, 1e14, 1e15, 1e16,
+    1e17, 1e18, 1e19, 1e20, 1e21, 1e22,
+];
+
 /// Parses a decimal floating-point number, correctly rounded to `f32`.
 ///
-/// Plain decimals with at most 7 significant digits (`-0.0378297`, `552.8`) take Clinger's
-/// fast path: the mantissa and the power of ten are both exact in `f32`, so one division
-/// rounds correctly (W. D. Clinger, How to Read Floating Point Numbers Accurately, PLDI 1990).
-/// Everything else (exponents, long mantissas, `inf`, `nan`) goes to the standard library's
-/// parser, which is also correctly rounded. Returns `None` for anything that is not a number.
+/// Numbers of the usual shapes (`-0.0378297`, `552.8`, `1.5e-3`, up to 15 significant digits)
+/// take Clinger's fast path: when the decimal mantissa and the power of ten are both exact in
+/// floating point, one multiplication or division rounds correctly (W. D. Clinger, How to
+/// Read Floating Point Numbers Accurately, PLDI 1990). Up to 7 digits this happens in `f32`
+/// directly. Longer mantissas are computed in `f64` and then rounded to `f32`; that double
+/// rounding can only go wrong when the `f64` result lies within one `f64` ulp of a point
+/// halfway between two `f32` values, and those rare cases, like everything else (`inf`, `nan`,
+/// 16+ digits, huge exponents), go to the standard library's parser, which is also correctly
+/// rounded. Returns `None` for anything that is not a number.
 #[inline]
 pub(crate) fn parse_f32(tok: &[u8]) -> Option<f32> {
-    let (neg, digits) = match tok.first() {
+    parse_f32_fast(tok).or_else(|| core::str::from_utf8(tok).ok()?.parse::<f32>().ok())
+}
+
+#[inline]
+#[allow(clippy::cast_precision_loss, clippy::cast_possible_truncation)]
+fn parse_f32_fast(tok: &[u8]) -> Option<f32> {
+    let (neg, mut rest) = match tok.first() {
         Some(b'-') => (true, &tok[1..]),
         Some(b'+') => (false, &tok[1..]),
         _ => (false, tok),
     };
-    let mut mantissa: u32 = 0;
+    let mut mantissa: u64 = 0;
     let mut sig = 0u32;
-    let mut frac = 0usize;
-    let mut seen_dot = false;
+    let mut exp10: i64 = 0;
     let mut any = false;
-    let mut simple = true;
-    for &b in digits {
+    let mut seen_dot = false;
+    while let Some((&b, r)) = rest.split_first() {
         match b {
             b'0'..=b'9' => {
                 any = true;
-                if mantissa == 0 && b == b'0' {
-                    // Leading zeros are not significant.
-                } else {
+                if mantissa != 0 || b != b'0' {
                     sig += 1;
-                    if sig > 7 {
-                        simple = false;
-                        break;
+                    if sig > 15 {
+                        return None;
                     }
-                    mantissa = mantissa * 10 + u32::from(b - b'0');
+                    mantissa = mantissa * 10 + u64::from(b - b'0');
                 }
                 if seen_dot {
-                    frac += 1;
+                    exp10 -= 1;
                 }
             }
             b'.' if !seen_dot => seen_dot = true,
-            _ => {
-                simple = false;
+            b'e' | b'E' if any => {
+                let e = parse_i64(r)?;
+                if e.abs() > 400 {
+                    return None;
+                }
+                exp10 += e;
+                rest = &[];
                 break;
             }
+            _ => return None,
         }
+        rest = r;
     }
-    if simple && any && frac <= 10 {
-        // mantissa < 10^7 < 2^24: exact.
-        #[allow(clippy::cast_precision_loss)]
+    if !any || !rest.is_empty() {
+        return None;
+    }
+    let v = if mantissa == 0 {
+        0.0
+    } else if mantissa < (1 << 24) && exp10.abs() <= 10 {
+        // Both operands exact in f32: one correctly rounded operation.
         let m = mantissa as f32;
-        let v = m / POW10_F32[frac];
-        return Some(if neg { -v } else { v });
-    }
-    let s = core::str::from_utf8(tok).ok()?;
-    // The standard parser accepts forms OBJ writers never produce but that are harmless
-    // ("inf", "1e5"); it rejects garbage.
-    s.parse::<f32>().ok()
+        let p = POW10_F32[exp10.unsigned_abs() as usize];
+        if exp10 >= 0 {
+            m * p
+        } else {
+            m / p
+        }
+    } else if exp10.abs() <= 22 {
+        // mantissa < 10^15 < 2^53: exact in f64.
+        let m = mantissa as f64;
+        let p = POW10_F64[exp10.unsigned_abs() as usize];
+        let d = if exp10 >= 0 { m * p } else { m / p };
+        if !(f64::from(f32::MIN_POSITIVE)..f64::from(f32::MAX)).contains(&d) {
+            return None;
+        }
+        // The 29 low mantissa bits are those that rounding to f32 drops; a value at (or one
+        // ulp from) the halfway pattern 1000...0 might round differently from the exact one.
+        let low = d.to_bits() & ((1 << 29) - 1);
+        if low.abs_diff(1 << 28) <= 1 {
+            return None;
+        }
+        d as f32
+    } else {
+        return None;
+    };
+    Some(if neg { -v } else { v })
 }
 
 /// Parses a decimal integer with an optional sign. `None` on overflow or garbage.
@@ -118,9 +159,27 @@ mod tests {
     #[test]
     fn floats_parse_correctly_rounded() {
         for s in [
-            "0", "-0", "1", "552.8", "-0.0378297", "0.000000", "3.14159265358979", "1e-7", "1.5E3",
-            "-2.5e+2", ".5", "5.", "16777217", "0.1", "123456.7", "9999999", "0.0000000001",
-            "340282346638528859811704183484516925440", "1.17549435e-38", "inf", "-inf",
+            "0",
+            "-0",
+            "1",
+            "552.8",
+            "-0.0378297",
+            "0.000000",
+            "3.14159265358979",
+            "1e-7",
+            "1.5E3",
+            "-2.5e+2",
+            ".5",
+            "5.",
+            "16777217",
+            "0.1",
+            "123456.7",
+            "9999999",
+            "0.0000000001",
+            "340282346638528859811704183484516925440",
+            "1.17549435e-38",
+            "inf",
+            "-inf",
         ] {
             let want: f32 = s.parse().unwrap();
             let got = parse_f32(s.as_bytes()).unwrap();
@@ -134,21 +193,50 @@ mod tests {
 
     #[test]
     fn fast_path_matches_std_on_many_values() {
-        // Every 7-digit decimal pattern class, compared bit for bit with the standard parser.
+        // Decimals of 1 to 17 digits with and without exponents, compared bit for bit with the
+        // standard parser.
         let mut x: u64 = 0x9E37_79B9_7F4A_7C15;
-        for _ in 0..200_000 {
+        for i in 0..300_000 {
             x ^= x << 13;
             x ^= x >> 7;
             x ^= x << 17;
-            let mant = x % 10_000_000;
-            let frac = (x >> 40) % 11;
-            let s = if frac == 0 { format!("{mant}") } else {
+            let digits = 1 + (x >> 58) % 17;
+            let mant = x % 10u64.pow(u32::try_from(digits).unwrap());
+            let frac = (x >> 40) % (digits + 1);
+            let s = if frac == 0 {
+                format!("{mant}")
+            } else {
                 let digits = format!("{mant:0>width$}", width = frac as usize + 1);
                 let (a, b) = digits.split_at(digits.len() - frac as usize);
                 format!("{a}.{b}")
             };
+            let s = if i % 3 == 0 {
+                format!("{s}e{}", (x >> 20) % 60)
+            } else if i % 3 == 1 {
+                format!("{s}e-{}", (x >> 20) % 60)
+            } else {
+                s
+            };
             let want: f32 = s.parse().unwrap();
-            assert_eq!(parse_f32(s.as_bytes()).unwrap().to_bits(), want.to_bits(), "{s}");
+            assert_eq!(
+                parse_f32(s.as_bytes()).unwrap().to_bits(),
+                want.to_bits(),
+                "{s}"
+            );
+        }
+        // Values whose f64 rounding lands exactly halfway between two f32 values.
+        for s in [
+            "1.00000005960464477539",
+            "16777217",
+            "0.100000001490116119384765625",
+            "33554431e-1",
+        ] {
+            let want: f32 = s.parse().unwrap();
+            assert_eq!(
+                parse_f32(s.as_bytes()).unwrap().to_bits(),
+                want.to_bits(),
+                "{s}"
+            );
         }
     }
 

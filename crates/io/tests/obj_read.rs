@@ -20,9 +20,26 @@ fn first_difference(a: &PolyMesh, b: &PolyMesh) -> Option<String> {
             }
         )*};
     }
-    cmp!(positions, weights, colors, alphas, uvs, normals, face_starts, corner_positions,
-        corner_uvs, corner_normals, line_starts, line_vertices, points, objects, groups,
-        smoothing_groups, materials, material_libs);
+    cmp!(
+        positions,
+        weights,
+        colors,
+        alphas,
+        uvs,
+        normals,
+        face_starts,
+        corner_positions,
+        corner_uvs,
+        corner_normals,
+        line_starts,
+        line_vertices,
+        points,
+        objects,
+        groups,
+        smoothing_groups,
+        materials,
+        material_libs
+    );
     None
 }
 
@@ -34,7 +51,9 @@ fn assert_same(a: &PolyMesh, b: &PolyMesh, what: &str) {
 }
 
 fn read(s: &str) -> PolyMesh {
-    read_obj(s.as_bytes()).unwrap_or_else(|e| panic!("{e}")).mesh
+    read_obj(s.as_bytes())
+        .unwrap_or_else(|e| panic!("{e}"))
+        .mesh
 }
 
 fn err(s: &str) -> ObjError {
@@ -49,19 +68,32 @@ fn all_face_forms_and_attributes() {
     );
     assert_eq!(m.positions.len(), 4);
     assert_eq!(m.weights, vec![1.0, 0.5, 1.0, 1.0]);
-    assert_eq!(m.uvs, vec![Point2::new(0.0, 0.0), Point2::new(1.0, 0.0), Point2::new(1.0, 1.0)]);
+    assert_eq!(
+        m.uvs,
+        vec![
+            Point2::new(0.0, 0.0),
+            Point2::new(1.0, 0.0),
+            Point2::new(1.0, 1.0)
+        ]
+    );
     assert_eq!(m.normals, vec![Normal3::new(0.0, 0.0, 1.0)]);
     assert_eq!(m.num_faces(), 4);
     assert_eq!(m.face(3), &[0, 1, 2, 3]);
     let n = NO_INDEX;
     assert_eq!(m.corner_uvs, vec![n, n, n, 0, 1, 2, n, n, n, 0, 1, 2, 0]);
-    assert_eq!(m.corner_normals, vec![n, n, n, n, n, n, 0, 0, 0, 0, 0, 0, 0]);
+    assert_eq!(
+        m.corner_normals,
+        vec![n, n, n, n, n, n, 0, 0, 0, 0, 0, 0, 0]
+    );
 }
 
 #[test]
 fn vertex_colours_and_alpha() {
     let m = read("v 0 0 0 1 0 0\nv 1 0 0\nv 0 1 0 0 0 1 0.5\nf 1 2 3\n");
-    assert_eq!(m.colors, vec![Rgb::new(1.0, 0.0, 0.0), Rgb::WHITE, Rgb::new(0.0, 0.0, 1.0)]);
+    assert_eq!(
+        m.colors,
+        vec![Rgb::new(1.0, 0.0, 0.0), Rgb::WHITE, Rgb::new(0.0, 0.0, 1.0)]
+    );
     assert_eq!(m.alphas, vec![1.0, 1.0, 0.5]);
     assert!(m.weights.is_empty());
 }
@@ -77,7 +109,10 @@ fn relative_indices_lines_points_and_ranges() {
     assert_eq!(m.line(0), &[0, 1, 3]);
     assert_eq!(m.points, vec![0, 1]);
     assert_eq!(m.material_libs, vec!["a.mtl", "b.mtl"]);
-    let r = |name: &str, start| FaceRange { name: name.into(), start };
+    let r = |name: &str, start| FaceRange {
+        name: name.into(),
+        start,
+    };
     assert_eq!(m.objects, vec![r("thing", 0)]);
     assert_eq!(m.groups, vec![r("left  side", 0), r("", 1)]);
     assert_eq!(m.smoothing_groups, vec![r("1", 0), r("off", 1)]);
@@ -100,7 +135,10 @@ fn unknown_statements_warn_with_place() {
     assert_eq!(d.mesh.num_faces(), 1);
     assert_eq!(d.warning_count, 2);
     assert_eq!(d.warnings[0].at, Location::Text { line: 4, col: 1 });
-    assert_eq!(d.warnings[1].to_string(), "5:3: unknown statement 'vp' skipped");
+    assert_eq!(
+        d.warnings[1].to_string(),
+        "5:3: unknown statement 'vp' skipped"
+    );
 }
 
 #[test]
@@ -119,17 +157,27 @@ fn errors_name_the_place_and_the_problem() {
         "4:1: element 0 references vertex 4, but the file defines only 3"
     );
     let e = err("v 0 0 0\nv 1 0 0\nf 1 2\n");
-    assert_eq!(e.to_string(), "3:2: a face needs at least 3 vertices, found 2");
+    assert_eq!(
+        e.to_string(),
+        "3:2: a face needs at least 3 vertices, found 2"
+    );
     let e = err("v 0 0 0\nv 1 0.5x 0\n");
     assert_eq!(e.to_string(), "2:5: expected a number, found '0.5x'");
     let e = err("v 0 0\n");
-    assert!(e.to_string().starts_with("1:6: expected 3 coordinates"), "{e}");
+    assert!(
+        e.to_string().starts_with("1:6: expected 3 coordinates"),
+        "{e}"
+    );
     let e = err("v 0 0 nan\n");
     assert!(e.to_string().contains("finite"), "{e}");
     let e = err("v 0 0 0\nf -2 1 1\n");
     assert!(e.to_string().contains("points before the first"), "{e}");
     let e = err("v 0 0 0\nv 1 0 0\nv 0 1 0\nf 1/a 2 3\n");
-    assert!(e.to_string().starts_with("4:3: expected a vertex index, found 'a'"), "{e}");
+    assert!(
+        e.to_string()
+            .starts_with("4:3: expected a vertex index, found 'a'"),
+        "{e}"
+    );
     let e = err("v 0 0 0\nv 1 0 0\nv 0 1 0\nvt 0 0\nf 1/2 2 3\n");
     assert!(e.to_string().contains("texture coordinate 2"), "{e}");
     let e = err("v 0 0 0\nv 1 0 0\nv 0 1 0\nf 1/1/ 2 3\n");
@@ -174,9 +222,23 @@ fn tricky_obj(n: usize) -> String {
 #[test]
 fn chunked_parallel_parse_equals_sequential() {
     let src = tricky_obj(20_000);
-    let seq = read_obj_with(src.as_bytes(), &ObjReadOptions { parallel: false, chunk_size: usize::MAX }).unwrap();
+    let seq = read_obj_with(
+        src.as_bytes(),
+        &ObjReadOptions {
+            parallel: false,
+            chunk_size: usize::MAX,
+        },
+    )
+    .unwrap();
     for chunk_size in [4096, 10_000, 65_536] {
-        let par = read_obj_with(src.as_bytes(), &ObjReadOptions { parallel: true, chunk_size }).unwrap();
+        let par = read_obj_with(
+            src.as_bytes(),
+            &ObjReadOptions {
+                parallel: true,
+                chunk_size,
+            },
+        )
+        .unwrap();
         assert_same(&par.mesh, &seq.mesh, &format!("chunk size {chunk_size}"));
         assert_eq!(par.warnings, seq.warnings);
     }
@@ -197,8 +259,19 @@ fn relative_index_before_start_is_caught_in_later_chunks() {
         src.push_str("# padding line to push the face into a later chunk\n");
     }
     src.push_str("v 0 0 0\nv 1 0 0\nf -1 -2 -3\n");
-    let e = read_obj_with(src.as_bytes(), &ObjReadOptions { parallel: true, chunk_size: 4096 }).unwrap_err();
-    assert_eq!(e.location(), Some(Location::Text { line: 3003, col: 9 }), "{e}");
+    let e = read_obj_with(
+        src.as_bytes(),
+        &ObjReadOptions {
+            parallel: true,
+            chunk_size: 4096,
+        },
+    )
+    .unwrap_err();
+    assert_eq!(
+        e.location(),
+        Some(Location::Text { line: 3003, col: 9 }),
+        "{e}"
+    );
 }
 
 #[test]
@@ -214,17 +287,25 @@ fn write_then_read_is_identity() {
 /// Reads a corpus file with tobj and compares every face corner's position, and the counts.
 #[test]
 fn corpus_agrees_with_tobj() {
-    let Some(dir) = luxel_testkit::shared_data("meshes") else { return };
+    let Some(dir) = luxel_testkit::shared_data("meshes") else {
+        return;
+    };
     let mut files: Vec<_> = std::fs::read_dir(&dir)
         .unwrap()
         .map(|e| e.unwrap().path())
         .filter(|p| p.extension().is_some_and(|e| e == "obj"))
         .collect();
     files.sort();
-    assert!(files.len() >= 10, "expected the corpus in {}", dir.display());
+    assert!(
+        files.len() >= 10,
+        "expected the corpus in {}",
+        dir.display()
+    );
     for path in files {
         let bytes = std::fs::read(&path).unwrap();
-        let ours = read_obj(&bytes).unwrap_or_else(|e| panic!("{}: {e}", path.display())).mesh;
+        let ours = read_obj(&bytes)
+            .unwrap_or_else(|e| panic!("{}: {e}", path.display()))
+            .mesh;
         let (models, _) = tobj::load_obj(&path, &tobj::LoadOptions::default()).unwrap();
         let mut corners = 0usize;
         let mut faces = 0usize;
@@ -240,14 +321,25 @@ fn corpus_agrees_with_tobj() {
             for &i in &m.indices {
                 let p = &m.positions[3 * i as usize..3 * i as usize + 3];
                 let q = ours.positions[ours.corner_positions[c] as usize];
-                assert_eq!([q.x, q.y, q.z], [p[0], p[1], p[2]], "{} corner {c}", path.display());
+                assert_eq!(
+                    [q.x, q.y, q.z],
+                    [p[0], p[1], p[2]],
+                    "{} corner {c}",
+                    path.display()
+                );
                 c += 1;
             }
             corners += m.indices.len();
             if !m.texcoord_indices.is_empty() {
                 for (k, &ti) in m.texcoord_indices.iter().enumerate() {
                     let t = ours.uvs[ours.corner_uvs[c - m.indices.len() + k] as usize];
-                    assert_eq!([t.x, t.y], [m.texcoords[2 * ti as usize], m.texcoords[2 * ti as usize + 1]]);
+                    assert_eq!(
+                        [t.x, t.y],
+                        [
+                            m.texcoords[2 * ti as usize],
+                            m.texcoords[2 * ti as usize + 1]
+                        ]
+                    );
                 }
             }
         }

@@ -411,7 +411,10 @@ mod tests {
     fn intersection_and_overlap() {
         let a = UNIT;
         let b = Bounds3::new(Point3::splat(0.5), Point3::splat(2.0));
-        assert_eq!(a.intersection(b), Bounds3::new(Point3::splat(0.5), Point3::splat(1.0)));
+        assert_eq!(
+            a.intersection(b),
+            Bounds3::new(Point3::splat(0.5), Point3::splat(1.0))
+        );
         assert!(a.overlaps(b));
         let touching = Bounds3::new(Point3::new(1.0, 0.0, 0.0), Point3::new(2.0, 1.0, 1.0));
         assert!(a.overlaps(touching));
@@ -427,7 +430,10 @@ mod tests {
             ..b
         };
         assert!(nan.is_empty());
-        assert_eq!(nan.intersect_ray(Point3::splat(-1.0), Vector3::splat(1.0), f32::INFINITY), None);
+        assert_eq!(
+            nan.intersect_ray(Point3::splat(-1.0), Vector3::splat(1.0), f32::INFINITY),
+            None
+        );
     }
 
     #[test]
@@ -442,8 +448,14 @@ mod tests {
             UNIT.intersect_ray(Point3::new(-1.0, 0.5, 0.5), Vector3::X, 1.5),
             Some((1.0, 1.5))
         );
-        assert_eq!(UNIT.intersect_ray(Point3::new(-1.0, 0.5, 0.5), Vector3::X, 1.0), None);
-        assert_eq!(UNIT.intersect_ray(Point3::new(-1.0, 0.5, 0.5), Vector3::X, -1.0), None);
+        assert_eq!(
+            UNIT.intersect_ray(Point3::new(-1.0, 0.5, 0.5), Vector3::X, 1.0),
+            None
+        );
+        assert_eq!(
+            UNIT.intersect_ray(Point3::new(-1.0, 0.5, 0.5), Vector3::X, -1.0),
+            None
+        );
     }
 
     #[test]
@@ -465,10 +477,19 @@ mod tests {
         let inf = f32::INFINITY;
         // Parallel to x and y slabs, strictly inside them: hits.
         let d = Vector3::new(0.0, 0.0, 1.0);
-        assert_eq!(UNIT.intersect_ray(Point3::new(0.5, 0.5, -2.0), d, inf), Some((2.0, 3.0)));
+        assert_eq!(
+            UNIT.intersect_ray(Point3::new(0.5, 0.5, -2.0), d, inf),
+            Some((2.0, 3.0))
+        );
         // Parallel and outside a slab: misses, however far the ray goes.
-        assert_eq!(UNIT.intersect_ray(Point3::new(1.5, 0.5, -2.0), d, inf), None);
-        assert_eq!(UNIT.intersect_ray(Point3::new(-0.5, 0.5, -2.0), d, inf), None);
+        assert_eq!(
+            UNIT.intersect_ray(Point3::new(1.5, 0.5, -2.0), d, inf),
+            None
+        );
+        assert_eq!(
+            UNIT.intersect_ray(Point3::new(-0.5, 0.5, -2.0), d, inf),
+            None
+        );
         // Parallel and exactly in a boundary plane (0 * inf would be NaN): hits, the box is
         // closed. Both signs of zero behave the same.
         for zero in [0.0_f32, -0.0] {
@@ -487,7 +508,10 @@ mod tests {
             Some((1.0, 2.0))
         );
         // ...but not by a ray crossing it: entry equals exit.
-        assert_eq!(flat.intersect_ray(Point3::new(0.0, 0.5, 0.5), Vector3::X, inf), None);
+        assert_eq!(
+            flat.intersect_ray(Point3::new(0.0, 0.5, 0.5), Vector3::X, inf),
+            None
+        );
         assert!(flat
             .expand(1e-4)
             .intersect_ray(Point3::new(0.0, 0.5, 0.5), Vector3::X, inf)
@@ -497,7 +521,10 @@ mod tests {
             UNIT.intersect_ray(Point3::splat(0.5), Vector3::ZERO, 4.0),
             Some((f32::NEG_INFINITY, 4.0))
         );
-        assert_eq!(UNIT.intersect_ray(Point3::splat(2.0), Vector3::ZERO, 4.0), None);
+        assert_eq!(
+            UNIT.intersect_ray(Point3::splat(2.0), Vector3::ZERO, 4.0),
+            None
+        );
     }
 
     #[test]
@@ -505,16 +532,40 @@ mod tests {
         let inf = f32::INFINITY;
         let o = Point3::new(-1.0, 0.5, 0.5);
         let nan = f32::NAN;
-        assert_eq!(UNIT.intersect_ray(Point3::new(nan, 0.5, 0.5), Vector3::X, inf), None);
-        assert_eq!(UNIT.intersect_ray(o, Vector3::new(1.0, nan, 0.0), inf), None);
-        assert_eq!(UNIT.intersect_ray(o, Vector3::new(nan, 0.0, 0.0), inf), None);
+        assert_eq!(
+            UNIT.intersect_ray(Point3::new(nan, 0.5, 0.5), Vector3::X, inf),
+            None
+        );
+        assert_eq!(
+            UNIT.intersect_ray(o, Vector3::new(1.0, nan, 0.0), inf),
+            None
+        );
+        assert_eq!(
+            UNIT.intersect_ray(o, Vector3::new(nan, 0.0, 0.0), inf),
+            None
+        );
         assert_eq!(UNIT.intersect_ray(o, Vector3::X, nan), None);
-        assert_eq!(UNIT.intersect_ray(o, Vector3::new(inf, 0.0, 0.0), inf), None);
-        assert_eq!(UNIT.intersect_ray(Point3::new(-inf, 0.5, 0.5), Vector3::X, inf), None);
-        assert_eq!(UNIT.intersect_ray_inv(o, Vector3::new(nan, inf, inf), inf), None);
-        assert_eq!(UNIT.intersect_ray_inv(o, Vector3::new(0.0, inf, inf), inf), None);
+        assert_eq!(
+            UNIT.intersect_ray(o, Vector3::new(inf, 0.0, 0.0), inf),
+            None
+        );
+        assert_eq!(
+            UNIT.intersect_ray(Point3::new(-inf, 0.5, 0.5), Vector3::X, inf),
+            None
+        );
+        assert_eq!(
+            UNIT.intersect_ray_inv(o, Vector3::new(nan, inf, inf), inf),
+            None
+        );
+        assert_eq!(
+            UNIT.intersect_ray_inv(o, Vector3::new(0.0, inf, inf), inf),
+            None
+        );
         assert_eq!(Bounds3::EMPTY.intersect_ray(o, Vector3::X, inf), None);
-        assert_eq!(Bounds3::EMPTY.intersect_ray(o, Vector3::splat(1.0), inf), None);
+        assert_eq!(
+            Bounds3::EMPTY.intersect_ray(o, Vector3::splat(1.0), inf),
+            None
+        );
     }
 
     #[test]

@@ -409,7 +409,10 @@ mod tests {
         ];
         for (dof, stat, p) in table {
             let got = chi2_p_value(stat, dof);
-            assert!(close(got, p, 2e-3), "dof {dof}, statistic {stat}: p = {got}");
+            assert!(
+                close(got, p, 2e-3),
+                "dof {dof}, statistic {stat}: p = {got}"
+            );
         }
         assert!(chi2_p_value(f64::NAN, 3).is_nan());
         assert!((chi2_p_value(0.0, 3) - 1.0).abs() < f64::EPSILON);

@@ -36,7 +36,10 @@ impl Histogram2d {
     /// the calling test.
     #[must_use]
     pub fn new(nx: usize, ny: usize, x_range: [f64; 2], y_range: [f64; 2]) -> Self {
-        assert!(nx > 0 && ny > 0, "histogram needs at least one cell, got {nx} x {ny}");
+        assert!(
+            nx > 0 && ny > 0,
+            "histogram needs at least one cell, got {nx} x {ny}"
+        );
         for r in [x_range, y_range] {
             assert!(
                 r[0] < r[1] && r[0].is_finite() && r[1].is_finite(),
@@ -68,10 +71,7 @@ impl Histogram2d {
     /// Adds one sample. Ranges are closed, so a sample on the upper boundary lands in the last
     /// cell; a NaN sample or one outside the ranges is counted by [`Self::outside`].
     pub fn add(&mut self, x: f64, y: f64) {
-        match (
-            bin(x, self.x_range, self.nx),
-            bin(y, self.y_range, self.ny),
-        ) {
+        match (bin(x, self.x_range, self.nx), bin(y, self.y_range, self.ny)) {
             (Some(ix), Some(iy)) => self.counts[iy * self.nx + ix] += 1,
             _ => self.outside += 1,
         }

@@ -24,7 +24,10 @@ pub struct ObjReadOptions {
 
 impl Default for ObjReadOptions {
     fn default() -> Self {
-        Self { parallel: true, chunk_size: 1 << 20 }
+        Self {
+            parallel: true,
+            chunk_size: 1 << 20,
+        }
     }
 }
 
@@ -66,7 +69,9 @@ pub fn read_obj_with(bytes: &[u8], options: &ObjReadOptions) -> Result<ObjData, 
         return Err(ObjError::Empty);
     }
     if let Some(pos) = memchr::memchr(0, &bytes[..bytes.len().min(1 << 16)]) {
-        return Err(ObjError::NotText { at: Location::of_offset(bytes, pos) });
+        return Err(ObjError::NotText {
+            at: Location::of_offset(bytes, pos),
+        });
     }
     let chunk_size = options.chunk_size.max(4096);
     let ranges = split_chunks(bytes, chunk_size);
@@ -77,7 +82,11 @@ pub fn read_obj_with(bytes: &[u8], options: &ObjReadOptions) -> Result<ObjData, 
             .map(|(i, r)| parse_chunk(bytes, r.clone(), i == 0))
             .collect()
     } else {
-        ranges.iter().enumerate().map(|(i, r)| parse_chunk(bytes, r.clone(), i == 0)).collect()
+        ranges
+            .iter()
+            .enumerate()
+            .map(|(i, r)| parse_chunk(bytes, r.clone(), i == 0))
+            .collect()
     };
     let mut parsed = Vec::with_capacity(chunks.len());
     for c in chunks {
@@ -88,7 +97,11 @@ pub fn read_obj_with(bytes: &[u8], options: &ObjReadOptions) -> Result<ObjData, 
         return Err(ObjError::NoGeometry);
     }
     check_indices(bytes, &mesh)?;
-    Ok(ObjData { mesh, warnings, warning_count })
+    Ok(ObjData {
+        mesh,
+        warnings,
+        warning_count,
+    })
 }
 
 /// Splits `bytes` into ranges of about `chunk_size` bytes that end just after a newline that
@@ -252,7 +265,8 @@ fn parse_chunk(
             if let Some(l) = line.strip_suffix(b"\r") {
                 line = l;
             }
-            parse_statement(&mut c, line, line_offset, first, false).map_err(|e| syntax(bytes, e))?;
+            parse_statement(&mut c, line, line_offset, first, false)
+                .map_err(|e| syntax(bytes, e))?;
         }
     }
     c.positions.shrink_to_fit();
@@ -262,7 +276,10 @@ fn parse_chunk(
 }
 
 fn syntax(bytes: &[u8], e: At) -> ObjError {
-    ObjError::Syntax { at: Location::of_offset(bytes, e.offset), message: e.message }
+    ObjError::Syntax {
+        at: Location::of_offset(bytes, e.offset),
+        message: e.message,
+    }
 }
 
 /// Parses one logical line. `base` is the byte offset of `line` in the file (for joined lines,
@@ -305,10 +322,16 @@ fn parse_statement(
                 r = after;
             }
             if n < 3 {
-                return Err(at(off(r), format!("expected 3 coordinates after 'v', found {n}")));
+                return Err(at(
+                    off(r),
+                    format!("expected 3 coordinates after 'v', found {n}"),
+                ));
             }
             if n == 5 {
-                return Err(at(off(r), "expected x y z [w] or x y z r g b [a] after 'v', found 5 numbers".into()));
+                return Err(at(
+                    off(r),
+                    "expected x y z [w] or x y z r g b [a] after 'v', found 5 numbers".into(),
+                ));
             }
             c.positions.push(Point3::new(vals[0], vals[1], vals[2]));
             let count = c.positions.len();
@@ -344,14 +367,20 @@ fn parse_statement(
                     break;
                 }
                 if n == 3 {
-                    return Err(at(off(tok), "a 'vt' statement has at most 3 numbers (u v w), found more".into()));
+                    return Err(at(
+                        off(tok),
+                        "a 'vt' statement has at most 3 numbers (u v w), found more".into(),
+                    ));
                 }
                 vals[n] = number(tok, off(tok))?;
                 n += 1;
                 r = after;
             }
             if n == 0 {
-                return Err(at(off(r), "expected a texture coordinate after 'vt', found nothing".into()));
+                return Err(at(
+                    off(r),
+                    "expected a texture coordinate after 'vt', found nothing".into(),
+                ));
             }
             c.uvs.push(Point2::new(vals[0], vals[1]));
         }
@@ -361,14 +390,20 @@ fn parse_statement(
             for (i, v) in vals.iter_mut().enumerate() {
                 let (tok, after) = split_token(r);
                 if tok.is_empty() || tok[0] == b'#' {
-                    return Err(at(off(r), format!("expected 3 normal components after 'vn', found {i}")));
+                    return Err(at(
+                        off(r),
+                        format!("expected 3 normal components after 'vn', found {i}"),
+                    ));
                 }
                 *v = number(tok, off(tok))?;
                 r = after;
             }
             let (tok, _) = split_token(r);
             if !tok.is_empty() && tok[0] != b'#' {
-                return Err(at(off(tok), "expected 3 normal components after 'vn', found more".into()));
+                return Err(at(
+                    off(tok),
+                    "expected 3 normal components after 'vn', found more".into(),
+                ));
             }
             c.normals.push(Normal3::new(vals[0], vals[1], vals[2]));
         }
@@ -383,12 +418,26 @@ fn parse_statement(
                 }
                 let v_part = tok.split(|&b| b == b'/').next().unwrap_or(tok);
                 let slot = to_u32(c.line_vertices.len());
-                let v = index(c, v_part, off(tok), c.positions.len(), first, Target::LineVertex, slot)?;
+                let v = index(
+                    c,
+                    v_part,
+                    off(tok),
+                    c.positions.len(),
+                    first,
+                    Target::LineVertex,
+                    slot,
+                )?;
                 c.line_vertices.push(v);
                 r = after;
             }
             if c.line_vertices.len() - start < 2 {
-                return Err(at(off(rest), format!("a line needs at least 2 vertices, found {}", c.line_vertices.len() - start)));
+                return Err(at(
+                    off(rest),
+                    format!(
+                        "a line needs at least 2 vertices, found {}",
+                        c.line_vertices.len() - start
+                    ),
+                ));
             }
             c.line_starts.push(to_u32(c.line_vertices.len()));
         }
@@ -402,13 +451,24 @@ fn parse_statement(
                 }
                 let v_part = tok.split(|&b| b == b'/').next().unwrap_or(tok);
                 let slot = to_u32(c.points.len());
-                let v = index(c, v_part, off(tok), c.positions.len(), first, Target::Point, slot)?;
+                let v = index(
+                    c,
+                    v_part,
+                    off(tok),
+                    c.positions.len(),
+                    first,
+                    Target::Point,
+                    slot,
+                )?;
                 c.points.push(v);
                 n += 1;
                 r = after;
             }
             if n == 0 {
-                return Err(at(off(rest), "expected at least one vertex after 'p', found nothing".into()));
+                return Err(at(
+                    off(rest),
+                    "expected at least one vertex after 'p', found nothing".into(),
+                ));
             }
         }
         b"o" => push_range(&mut c.objects, rest, &c.face_starts),
@@ -422,7 +482,8 @@ fn parse_statement(
                 if tok.is_empty() || tok[0] == b'#' {
                     break;
                 }
-                c.material_libs.push(String::from_utf8_lossy(tok).into_owned());
+                c.material_libs
+                    .push(String::from_utf8_lossy(tok).into_owned());
                 r = after;
             }
         }
@@ -432,7 +493,10 @@ fn parse_statement(
                 let shown = &keyword[..keyword.len().min(32)];
                 c.warnings.push((
                     off(keyword),
-                    format!("unknown statement '{}' skipped", String::from_utf8_lossy(shown)),
+                    format!(
+                        "unknown statement '{}' skipped",
+                        String::from_utf8_lossy(shown)
+                    ),
                 ));
             }
         }
@@ -470,8 +534,14 @@ fn strip_comment(s: &[u8]) -> &[u8] {
 fn number(tok: &[u8], offset: usize) -> Result<f32, At> {
     match parse_f32(tok) {
         Some(v) if v.is_finite() => Ok(v),
-        Some(_) => Err(at(offset, format!("expected a finite number, found '{}'", shown(tok)))),
-        None => Err(at(offset, format!("expected a number, found '{}'", shown(tok)))),
+        Some(_) => Err(at(
+            offset,
+            format!("expected a finite number, found '{}'", shown(tok)),
+        )),
+        None => Err(at(
+            offset,
+            format!("expected a number, found '{}'", shown(tok)),
+        )),
     }
 }
 
@@ -496,7 +566,10 @@ fn index(
     slot: u32,
 ) -> Result<u32, At> {
     let Some(i) = parse_i64(tok) else {
-        return Err(at(offset, format!("expected a vertex index, found '{}'", shown(tok))));
+        return Err(at(
+            offset,
+            format!("expected a vertex index, found '{}'", shown(tok)),
+        ));
     };
     if i > 0 {
         return u32::try_from(i - 1)
@@ -505,7 +578,10 @@ fn index(
             .ok_or_else(|| at(offset, format!("index {i} is too large")));
     }
     if i == 0 {
-        return Err(at(offset, "index 0 is invalid: OBJ indices start at 1 (or -1 for the last element)".into()));
+        return Err(at(
+            offset,
+            "index 0 is invalid: OBJ indices start at 1 (or -1 for the last element)".into(),
+        ));
     }
     // Relative: -1 is the last element defined so far.
     let local = count as i64 + i;
@@ -514,7 +590,13 @@ fn index(
             at(offset, format!("relative index {i} points before the first element: only {count} defined so far"))
         });
     }
-    c.fixups.push(Fixup { target, slot, local_count: count as i64, relative: i, offset });
+    c.fixups.push(Fixup {
+        target,
+        slot,
+        local_count: count as i64,
+        relative: i,
+        offset,
+    });
     Ok(0)
 }
 
@@ -537,32 +619,69 @@ fn parse_face(
         let t = parts.next();
         let n = parts.next();
         let slot = to_u32(c.corner_positions.len());
-        let vi = index(c, v, o, c.positions.len(), first, Target::CornerPosition, slot)?;
+        let vi = index(
+            c,
+            v,
+            o,
+            c.positions.len(),
+            first,
+            Target::CornerPosition,
+            slot,
+        )?;
         c.corner_positions.push(vi);
         if let Some(t) = t.filter(|t| !t.is_empty()) {
             let ti = index(c, t, o, c.uvs.len(), first, Target::CornerUv, slot)?;
-            pad_from(&mut c.corner_uvs, &mut c.corner_uvs_from, slot as usize, NO_INDEX);
+            pad_from(
+                &mut c.corner_uvs,
+                &mut c.corner_uvs_from,
+                slot as usize,
+                NO_INDEX,
+            );
             c.corner_uvs.push(ti);
         } else if !c.corner_uvs.is_empty() || c.corner_uvs_from > 0 {
-            pad_from(&mut c.corner_uvs, &mut c.corner_uvs_from, slot as usize, NO_INDEX);
+            pad_from(
+                &mut c.corner_uvs,
+                &mut c.corner_uvs_from,
+                slot as usize,
+                NO_INDEX,
+            );
             c.corner_uvs.push(NO_INDEX);
         }
         if let Some(n) = n {
             if n.is_empty() {
-                return Err(at(o, format!("expected a normal index after the second '/' in '{}'", shown(tok))));
+                return Err(at(
+                    o,
+                    format!(
+                        "expected a normal index after the second '/' in '{}'",
+                        shown(tok)
+                    ),
+                ));
             }
             let ni = index(c, n, o, c.normals.len(), first, Target::CornerNormal, slot)?;
-            pad_from(&mut c.corner_normals, &mut c.corner_normals_from, slot as usize, NO_INDEX);
+            pad_from(
+                &mut c.corner_normals,
+                &mut c.corner_normals_from,
+                slot as usize,
+                NO_INDEX,
+            );
             c.corner_normals.push(ni);
         } else if !c.corner_normals.is_empty() || c.corner_normals_from > 0 {
-            pad_from(&mut c.corner_normals, &mut c.corner_normals_from, slot as usize, NO_INDEX);
+            pad_from(
+                &mut c.corner_normals,
+                &mut c.corner_normals_from,
+                slot as usize,
+                NO_INDEX,
+            );
             c.corner_normals.push(NO_INDEX);
         }
         r = after;
     }
     let corners = c.corner_positions.len() - start;
     if corners < 3 {
-        return Err(at(off(rest), format!("a face needs at least 3 vertices, found {corners}")));
+        return Err(at(
+            off(rest),
+            format!("a face needs at least 3 vertices, found {corners}"),
+        ));
     }
     c.face_starts.push(to_u32(c.corner_positions.len()));
     Ok(())
@@ -575,11 +694,21 @@ fn merge(
     bytes: &[u8],
     mut chunks: Vec<Chunk>,
 ) -> Result<(PolyMesh, Vec<ObjWarning>, usize), ObjError> {
-    let any_w = chunks.iter().any(|c| !c.weights.is_empty() || c.weights_from > 0);
-    let any_col = chunks.iter().any(|c| !c.colors.is_empty() || c.colors_from > 0);
-    let any_a = chunks.iter().any(|c| !c.alphas.is_empty() || c.alphas_from > 0);
-    let any_cuv = chunks.iter().any(|c| !c.corner_uvs.is_empty() || c.corner_uvs_from > 0);
-    let any_cn = chunks.iter().any(|c| !c.corner_normals.is_empty() || c.corner_normals_from > 0);
+    let any_w = chunks
+        .iter()
+        .any(|c| !c.weights.is_empty() || c.weights_from > 0);
+    let any_col = chunks
+        .iter()
+        .any(|c| !c.colors.is_empty() || c.colors_from > 0);
+    let any_a = chunks
+        .iter()
+        .any(|c| !c.alphas.is_empty() || c.alphas_from > 0);
+    let any_cuv = chunks
+        .iter()
+        .any(|c| !c.corner_uvs.is_empty() || c.corner_uvs_from > 0);
+    let any_cn = chunks
+        .iter()
+        .any(|c| !c.corner_normals.is_empty() || c.corner_normals_from > 0);
     let mut mesh = PolyMesh::new();
     if chunks.len() == 1 {
         // The first chunk resolved everything itself: its vectors become the mesh's.
@@ -597,24 +726,47 @@ fn merge(
             fill_attr(&mut mesh.weights, 0, &c.weights, c.weights_from, cv, 1.0);
         }
         if any_col {
-            fill_attr(&mut mesh.colors, 0, &c.colors, c.colors_from, cv, Rgb::WHITE);
+            fill_attr(
+                &mut mesh.colors,
+                0,
+                &c.colors,
+                c.colors_from,
+                cv,
+                Rgb::WHITE,
+            );
         }
         if any_a {
             fill_attr(&mut mesh.alphas, 0, &c.alphas, c.alphas_from, cv, 1.0);
         }
         if any_cuv {
-            fill_attr(&mut mesh.corner_uvs, 0, &c.corner_uvs, c.corner_uvs_from, cc, NO_INDEX);
+            fill_attr(
+                &mut mesh.corner_uvs,
+                0,
+                &c.corner_uvs,
+                c.corner_uvs_from,
+                cc,
+                NO_INDEX,
+            );
         }
         if any_cn {
-            fill_attr(&mut mesh.corner_normals, 0, &c.corner_normals, c.corner_normals_from, cc, NO_INDEX);
+            fill_attr(
+                &mut mesh.corner_normals,
+                0,
+                &c.corner_normals,
+                c.corner_normals_from,
+                cc,
+                NO_INDEX,
+            );
         }
     } else {
         let total = |f: &dyn Fn(&Chunk) -> usize| chunks.iter().map(f).sum::<usize>();
         mesh.positions.reserve_exact(total(&|c| c.positions.len()));
         mesh.uvs.reserve_exact(total(&|c| c.uvs.len()));
         mesh.normals.reserve_exact(total(&|c| c.normals.len()));
-        mesh.corner_positions.reserve_exact(total(&|c| c.corner_positions.len()));
-        mesh.face_starts.reserve_exact(total(&|c| c.face_starts.len() - 1) + 1);
+        mesh.corner_positions
+            .reserve_exact(total(&|c| c.corner_positions.len()));
+        mesh.face_starts
+            .reserve_exact(total(&|c| c.face_starts.len() - 1) + 1);
     }
     let mut warnings_raw = Vec::new();
     let mut warning_count = 0;
@@ -642,25 +794,48 @@ fn merge(
             mesh.normals.extend_from_slice(&c.normals);
             mesh.corner_positions.extend_from_slice(&c.corner_positions);
             let ocu = to_u32(oc);
-            mesh.face_starts.extend(c.face_starts[1..].iter().map(|&s| s + ocu));
+            mesh.face_starts
+                .extend(c.face_starts[1..].iter().map(|&s| s + ocu));
             let olvu = to_u32(olv);
             mesh.line_vertices.extend_from_slice(&c.line_vertices);
-            mesh.line_starts.extend(c.line_starts[1..].iter().map(|&s| s + olvu));
+            mesh.line_starts
+                .extend(c.line_starts[1..].iter().map(|&s| s + olvu));
             mesh.points.extend_from_slice(&c.points);
             if any_w {
                 fill_attr(&mut mesh.weights, ov, &c.weights, c.weights_from, cv, 1.0);
             }
             if any_col {
-                fill_attr(&mut mesh.colors, ov, &c.colors, c.colors_from, cv, Rgb::WHITE);
+                fill_attr(
+                    &mut mesh.colors,
+                    ov,
+                    &c.colors,
+                    c.colors_from,
+                    cv,
+                    Rgb::WHITE,
+                );
             }
             if any_a {
                 fill_attr(&mut mesh.alphas, ov, &c.alphas, c.alphas_from, cv, 1.0);
             }
             if any_cuv {
-                fill_attr(&mut mesh.corner_uvs, oc, &c.corner_uvs, c.corner_uvs_from, cc, NO_INDEX);
+                fill_attr(
+                    &mut mesh.corner_uvs,
+                    oc,
+                    &c.corner_uvs,
+                    c.corner_uvs_from,
+                    cc,
+                    NO_INDEX,
+                );
             }
             if any_cn {
-                fill_attr(&mut mesh.corner_normals, oc, &c.corner_normals, c.corner_normals_from, cc, NO_INDEX);
+                fill_attr(
+                    &mut mesh.corner_normals,
+                    oc,
+                    &c.corner_normals,
+                    c.corner_normals_from,
+                    cc,
+                    NO_INDEX,
+                );
             }
         }
         // Deferred relative indices: now the counts of the earlier chunks are known.
@@ -696,7 +871,10 @@ fn merge(
             (&mut mesh.smoothing_groups, c.smoothing_groups),
             (&mut mesh.materials, c.materials),
         ] {
-            dst.extend(src.into_iter().map(|r| FaceRange { name: r.name, start: r.start + ofu }));
+            dst.extend(src.into_iter().map(|r| FaceRange {
+                name: r.name,
+                start: r.start + ofu,
+            }));
         }
         mesh.material_libs.append(&mut c.material_libs);
         warning_count += c.warning_count;
@@ -709,9 +887,20 @@ fn merge(
 
 /// Appends one chunk's optional attribute: `count` entries, of which those before `from` are
 /// `fill`, then `vals`, then `fill` up to `count`. `dst` is first padded to `offset`.
-fn fill_attr<T: Copy>(dst: &mut Vec<T>, offset: usize, vals: &[T], from: usize, count: usize, fill: T) {
+fn fill_attr<T: Copy>(
+    dst: &mut Vec<T>,
+    offset: usize,
+    vals: &[T],
+    from: usize,
+    count: usize,
+    fill: T,
+) {
     dst.resize(offset, fill);
-    let from = if vals.is_empty() && from == 0 { count } else { from };
+    let from = if vals.is_empty() && from == 0 {
+        count
+    } else {
+        from
+    };
     dst.resize(offset + from.min(count), fill);
     dst.extend_from_slice(&vals[..vals.len().min(count.saturating_sub(from))]);
     dst.resize(offset + count, fill);
@@ -726,7 +915,10 @@ fn locate_warnings(bytes: &[u8], raw: Vec<(usize, String)>) -> Vec<ObjWarning> {
     for (offset, message) in raw {
         let offset = offset.min(bytes.len());
         if offset < scanned {
-            out.push(ObjWarning { at: Location::of_offset(bytes, offset), message });
+            out.push(ObjWarning {
+                at: Location::of_offset(bytes, offset),
+                message,
+            });
             continue;
         }
         for p in memchr::memchr_iter(b'\n', &bytes[scanned..offset]) {
@@ -735,7 +927,10 @@ fn locate_warnings(bytes: &[u8], raw: Vec<(usize, String)>) -> Vec<ObjWarning> {
         }
         scanned = offset;
         let col = u32::try_from(offset - line_start + 1).unwrap_or(u32::MAX);
-        out.push(ObjWarning { at: Location::Text { line, col }, message });
+        out.push(ObjWarning {
+            at: Location::Text { line, col },
+            message,
+        });
     }
     out
 }

@@ -1,0 +1,638 @@
+//! The geometry algorithms over every mesh of the shared corpus (`../shared/data/meshes`),
+//! checked against the counts that `../shared/data/meshes/SOURCES.md` lists for each file, and
+//! analytic meshes with known answers.
+//!
+//! Skips (with a message from `luxel_testkit::shared_data`) when the data folder is absent.
+
+use std::path::Path;
+
+use luxel_geometry::halfedge::{HalfEdgeError, HalfEdgeMesh};
+use luxel_geometry::normals::{vertex_normals, NormalWeighting};
+use luxel_geometry::topology::{self, analyze};
+use luxel_geometry::triangulate::triangulate;
+use luxel_geometry::weld::weld;
+use luxel_geometry::{measure, PolyMesh};
+use luxel_math::Point3;
+
+/// Expected counts of one corpus file, from the "Files" table of
+/// `../shared/data/meshes/SOURCES.md` (position indices only, polygon edges).
+struct Expected {
+    file: &'static str,
+    vertices: usize,
+    referenced: usize,
+    faces: usize,
+    triangles_after_fan: usize,
+    boundary_edges: usize,
+    non_manifold_edges: usize,
+    components: usize,
+    euler: i64,
+}
+
+/// The table of `../shared/data/meshes/SOURCES.md`, columns "V (file / referenced)", "faces",
+/// "tris after fan", "boundary edges", "non-manifold edges", "components" and "χ".
+const CORPUS: &[Expected] = &[
+    Expected {
+        file: "stanford-bunny.obj",
+        vertices: 35_947,
+        referenced: 34_834,
+        faces: 69_451,
+        triangles_after_fan: 69_451,
+        boundary_edges: 223,
+        non_manifold_edges: 0,
+        components: 1,
+        euler: -3,
+    },
+    Expected {
+        file: "spot.obj",
+        vertices: 2_930,
+        referenced: 2_930,
+        faces: 5_856,
+        triangles_after_fan: 5_856,
+        boundary_edges: 0,
+        non_manifold_edges: 0,
+        components: 1,
+        euler: 2,
+    },
+    Expected {
+        file: "spot-quadrangulated.obj",
+        vertices: 2_930,
+        referenced: 2_930,
+        faces: 2_928,
+        triangles_after_fan: 5_856,
+        boundary_edges: 0,
+        non_manifold_edges: 0,
+        components: 1,
+        euler: 2,
+    },
+    Expected {
+        file: "spot-control-mesh.obj",
+        vertices: 188,
+        referenced: 188,
+        faces: 180,
+        triangles_after_fan: 372,
+        boundary_edges: 0,
+        non_manifold_edges: 0,
+        components: 1,
+        euler: 2,
+    },
+    Expected {
+        file: "teapot.obj",
+        vertices: 3_644,
+        referenced: 3_644,
+        faces: 6_320,
+        triangles_after_fan: 6_320,
+        boundary_edges: 1_036,
+        non_manifold_edges: 0,
+        components: 4,
+        euler: -34,
+    },
+    Expected {
+        file: "ogre.obj",
+        vertices: 62_194,
+        referenced: 62_194,
+        faces: 124_008,
+        triangles_after_fan: 124_008,
+        boundary_edges: 236,
+        non_manifold_edges: 0,
+        components: 44,
+        euler: 72,
+    },
+    Expected {
+        file: "fandisk.obj",
+        vertices: 6_475,
+        referenced: 6_475,
+        faces: 12_946,
+        triangles_after_fan: 12_946,
+        boundary_edges: 0,
+        non_manifold_edges: 0,
+        components: 1,
+        euler: 2,
+    },
+    Expected {
+        file: "woody.obj",
+        vertices: 694,
+        referenced: 694,
+        faces: 1_267,
+        triangles_after_fan: 1_267,
+        boundary_edges: 119,
+        non_manifold_edges: 0,
+        components: 1,
+        euler: 1,
+    },
+    Expected {
+        file: "cube.obj",
+        vertices: 8,
+        referenced: 8,
+        faces: 6,
+        triangles_after_fan: 12,
+        boundary_edges: 0,
+        non_manifold_edges: 0,
+        components: 1,
+        euler: 2,
+    },
+    Expected {
+        file: "cube-tri.obj",
+        vertices: 8,
+        referenced: 8,
+        faces: 12,
+        triangles_after_fan: 12,
+        boundary_edges: 0,
+        non_manifold_edges: 0,
+        components: 1,
+        euler: 2,
+    },
+    Expected {
+        file: "cornell_box.obj",
+        vertices: 76,
+        referenced: 72,
+        faces: 18,
+        triangles_after_fan: 36,
+        boundary_edges: 72,
+        non_manifold_edges: 0,
+        components: 18,
+        euler: 18,
+    },
+];
+
+/// The closed manifold meshes of the corpus.
+const CLOSED: &[&str] = &[
+    "spot.obj",
+    "spot-quadrangulated.obj",
+    "spot-control-mesh.obj",
+    "fandisk.obj",
+    "cube.obj",
+    "cube-tri.obj",
+];
+
+/// A minimal OBJ reader for these tests (the real one lives in luxel-io, which depends on this
+/// crate): `v x y z` and `f` lines whose corners are `a`, `a/b`, `a//c` or `a/b/c`, with
+/// 1-based or negative (relative) position indices. Everything else is ignored.
+fn load_obj(path: &Path) -> PolyMesh {
+    let text = std::fs::read_to_string(path).unwrap();
+    let mut mesh = PolyMesh::new();
+    let mut face = Vec::new();
+    for (n, line) in text.lines().enumerate() {
+        let mut words = line.split_whitespace();
+        match words.next() {
+            Some("v") => {
+                let c: Vec<f32> = words.take(3).map(|w| w.parse().unwrap()).collect();
+                assert_eq!(c.len(), 3, "{}:{}: short vertex", path.display(), n + 1);
+                mesh.positions.push(Point3::new(c[0], c[1], c[2]));
+            }
+            Some("f") => {
+                face.clear();
+                for w in words {
+                    let i: i64 = w.split('/').next().unwrap().parse().unwrap();
+                    let count = i64::try_from(mesh.positions.len()).unwrap();
+                    let index = if i < 0 { count + i } else { i - 1 };
+                    face.push(u32::try_from(index).unwrap());
+                }
+                mesh.push_face(&face);
+            }
+            _ => {}
+        }
+    }
+    mesh.validate()
+        .unwrap_or_else(|e| panic!("{}: {e}", path.display()));
+    mesh
+}
+
+fn corpus_mesh(file: &str) -> Option<PolyMesh> {
+    let path = luxel_testkit::shared_data(&format!("meshes/{file}"))?;
+    Some(load_obj(&path))
+}
+
+/// Checks every invariant listed in the `halfedge` module docs.
+fn check_half_edge_invariants(m: &HalfEdgeMesh, poly: &PolyMesh) {
+    let nh = u32::try_from(m.num_half_edges()).unwrap();
+    for h in 0..nh {
+        assert_eq!(m.next(m.prev(h)), h);
+        assert_eq!(m.prev(m.next(h)), h);
+        assert_eq!(m.twin(m.twin(h)), h);
+        assert_ne!(m.twin(h), h);
+        assert_eq!(m.origin(m.twin(h)), m.dest(h));
+        assert_eq!(m.face(m.next(h)), m.face(h));
+        if m.is_boundary_half_edge(h) {
+            assert!(m.face(m.twin(h)).is_some());
+        }
+    }
+    for f in 0..u32::try_from(m.num_faces()).unwrap() {
+        assert_eq!(m.face_size(f), poly.face(f as usize).len());
+    }
+    let mut outgoing = vec![0usize; m.num_vertices()];
+    for h in 0..nh {
+        outgoing[m.origin(h) as usize] += 1;
+    }
+    for v in 0..u32::try_from(m.num_vertices()).unwrap() {
+        assert_eq!(m.valence(v), outgoing[v as usize], "vertex {v}");
+        assert_eq!(m.vertex_half_edge(v).is_some(), outgoing[v as usize] > 0);
+    }
+}
+
+fn sorted_lengths(loops: &[Vec<u32>]) -> Vec<usize> {
+    let mut l: Vec<usize> = loops.iter().map(Vec::len).collect();
+    l.sort_unstable();
+    l
+}
+
+#[test]
+fn corpus_counts_match_sources_md() {
+    let Some(dir) = luxel_testkit::shared_data("meshes") else {
+        return;
+    };
+    // Every OBJ file in the folder must have a row in the table.
+    let mut files: Vec<String> = std::fs::read_dir(&dir)
+        .unwrap()
+        .map(|e| e.unwrap().file_name().to_string_lossy().into_owned())
+        .filter(|n| n.ends_with(".obj"))
+        .collect();
+    files.sort();
+    assert!(!files.is_empty());
+    for file in &files {
+        let e = CORPUS
+            .iter()
+            .find(|e| e.file == file)
+            .unwrap_or_else(|| panic!("{file} has no row in SOURCES.md's table here"));
+        let m = load_obj(&dir.join(file));
+        let r = analyze(&m);
+        let got = (
+            r.num_vertices,
+            r.num_referenced_vertices,
+            r.num_faces,
+            r.boundary_edges.len(),
+            r.non_manifold_edges.len(),
+            r.num_components,
+            r.euler_characteristic,
+        );
+        let want = (
+            e.vertices,
+            e.referenced,
+            e.faces,
+            e.boundary_edges,
+            e.non_manifold_edges,
+            e.components,
+            e.euler,
+        );
+        assert_eq!(
+            got, want,
+            "{file}: (V, referenced, F, boundary, non-manifold, C, χ)"
+        );
+        assert_eq!(
+            r.num_vertices - r.num_referenced_vertices,
+            r.unreferenced_vertices.len()
+        );
+        // SOURCES.md says "no degenerate faces", which holds for repeated indices; but four
+        // ogre triangles have three collinear corners (same x and y, exactly zero area).
+        let degenerate: &[u32] = if file == "ogre.obj" {
+            &[2073, 3353, 64201, 65481]
+        } else {
+            &[]
+        };
+        assert_eq!(r.degenerate_faces, degenerate, "{file}");
+        // The default tolerance finds no face that is not exactly flat.
+        assert_eq!(
+            topology::degenerate_faces_with_tolerance(&m, 0.0),
+            r.degenerate_faces,
+            "{file}"
+        );
+        assert_eq!(r.is_closed, e.boundary_edges == 0, "{file}");
+        if CLOSED.contains(&file.as_str()) {
+            assert!(r.is_watertight, "{file}");
+            assert_eq!(r.genus, Some(0), "{file}");
+            assert!(r.signed_volume > 0.0, "{file}: {}", r.signed_volume);
+        }
+        // Boundary loops use every boundary edge exactly once.
+        let loop_edges: usize = r.boundary_loops.iter().map(Vec::len).sum();
+        assert_eq!(loop_edges, r.boundary_edges.len(), "{file}");
+        // The individual queries agree with `analyze`.
+        assert_eq!(topology::euler_characteristic(&m), r.euler_characteristic);
+        assert_eq!(topology::num_components(&m), r.num_components);
+        assert_eq!(topology::is_manifold(&m), r.is_manifold);
+        assert_eq!(topology::is_watertight(&m), r.is_watertight);
+        assert_eq!(topology::genus(&m), r.genus);
+
+        let t = triangulate(&m);
+        t.validate().unwrap();
+        assert_eq!(t.num_faces(), e.triangles_after_fan, "{file}");
+        assert!(t.is_triangle_mesh());
+        let rt = analyze(&t);
+        assert_eq!(rt.num_referenced_vertices, r.num_referenced_vertices);
+        assert_eq!(rt.boundary_edges.len(), r.boundary_edges.len(), "{file}");
+        assert_eq!(rt.is_watertight, r.is_watertight, "{file}");
+        assert_eq!(rt.euler_characteristic, r.euler_characteristic, "{file}");
+        let rel = |a: f64, b: f64| (a - b).abs() / b.abs().max(1e-30);
+        // A face's vector area is a lower bound of the area of its triangles (equal when it
+        // is planar); the control cage's quads are far from planar.
+        assert!(rt.area >= r.area * (1.0 - 1e-12), "{file}");
+        assert!(
+            rel(rt.area, r.area) < 0.05,
+            "{file}: {} vs {}",
+            rt.area,
+            r.area
+        );
+        if m.is_triangle_mesh() {
+            assert_eq!(rt.area, r.area, "{file}");
+        }
+        if r.is_watertight {
+            // Equal for planar faces; the choice of diagonals of a non-planar quad moves the
+            // surface a little.
+            let tol = if m.is_triangle_mesh() { 1e-12 } else { 0.01 };
+            let (a, b) = (rt.signed_volume, r.signed_volume);
+            assert!(rel(a, b) < tol, "{file}: {a} vs {b}");
+        }
+    }
+}
+
+#[test]
+fn corpus_specific_topology() {
+    if let Some(m) = corpus_mesh("stanford-bunny.obj") {
+        let r = analyze(&m);
+        // SOURCES.md: "5 holes in the base (open mesh)".
+        assert_eq!(r.boundary_loops.len(), 5);
+        assert_eq!(r.genus, Some(0));
+        assert!(r.is_manifold && r.is_oriented && !r.is_closed);
+        assert_eq!(r.unreferenced_vertices.len(), 1_113);
+    }
+    if let Some(m) = corpus_mesh("ogre.obj") {
+        let r = analyze(&m);
+        // SOURCES.md: "Edge-manifold but 3 non-manifold vertices".
+        assert_eq!(r.non_manifold_vertices.len(), 3);
+        assert!(r.non_manifold_edges.is_empty());
+        assert!(!r.is_manifold);
+        assert_eq!(r.genus, None);
+        let fans = topology::vertex_fan_counts(&m);
+        assert!(r
+            .non_manifold_vertices
+            .iter()
+            .all(|&v| fans[v as usize] == 2));
+    }
+    if let Some(m) = corpus_mesh("woody.obj") {
+        // SOURCES.md: "flat open disk (z = 0): small mesh with one boundary loop".
+        let r = analyze(&m);
+        assert_eq!(r.boundary_loops.len(), 1);
+        assert_eq!(r.boundary_loops[0].len(), 119);
+        assert_eq!(r.genus, Some(0));
+        let n = vertex_normals(&m, NormalWeighting::Angle);
+        assert!(n
+            .iter()
+            .all(|n| n.x == 0.0 && n.y == 0.0 && n.z.abs() == 1.0));
+    }
+    if let Some(m) = corpus_mesh("cornell_box.obj") {
+        // 18 separate quads: 18 loops of 4 corners each.
+        let r = analyze(&m);
+        assert_eq!(sorted_lengths(&r.boundary_loops), vec![4; 18]);
+        assert_eq!(r.unreferenced_vertices.len(), 4);
+    }
+}
+
+#[test]
+fn half_edge_mesh_builds_on_every_manifold_corpus_mesh() {
+    for &file in CLOSED.iter().chain(&["stanford-bunny.obj", "woody.obj"]) {
+        let Some(m) = corpus_mesh(file) else { return };
+        let h = HalfEdgeMesh::from_poly(&m).unwrap_or_else(|e| panic!("{file}: {e}"));
+        check_half_edge_invariants(&h, &m);
+        let r = analyze(&m);
+        assert_eq!(h.euler_characteristic(), r.euler_characteristic, "{file}");
+        assert_eq!(h.num_edges(), r.num_edges, "{file}");
+        assert_eq!(h.to_poly().face_starts, m.face_starts);
+        assert_eq!(h.to_poly().corner_positions, m.corner_positions);
+        let loops = h.boundary_loops();
+        assert_eq!(loops, r.boundary_loops, "{file}");
+        for l in &loops {
+            assert!(l.iter().all(|&v| h.is_boundary_vertex(v)));
+        }
+    }
+}
+
+#[test]
+fn half_edge_mesh_refuses_ogre_naming_a_non_manifold_vertex() {
+    let Some(m) = corpus_mesh("ogre.obj") else {
+        return;
+    };
+    let bad = topology::non_manifold_vertices(&m);
+    match HalfEdgeMesh::from_poly(&m) {
+        Err(HalfEdgeError::NonManifoldVertex { vertex, fans }) => {
+            assert_eq!(vertex, bad[0]);
+            assert_eq!(fans, 2);
+            let msg = HalfEdgeMesh::from_poly(&m).unwrap_err().to_string();
+            assert_eq!(
+                msg,
+                format!("vertex {vertex} joins 2 separate fans of faces")
+            );
+        }
+        other => panic!("expected a non-manifold vertex error, got {other:?}"),
+    }
+}
+
+#[test]
+fn corpus_vertex_normals_are_unit_and_outward() {
+    for &file in CLOSED {
+        let Some(m) = corpus_mesh(file) else { return };
+        let (lo, hi) = measure::bounding_box(&m).unwrap();
+        let centre = lo.as_f64().midpoint(hi.as_f64());
+        for w in [NormalWeighting::Area, NormalWeighting::Angle] {
+            let normals = vertex_normals(&m, w);
+            let mut outward = 0.0;
+            for (p, n) in m.positions.iter().zip(&normals) {
+                assert!((n.length() - 1.0).abs() < 1e-5, "{file}");
+                outward += n.as_f64().to_vector().dot(p.as_f64() - centre);
+            }
+            assert!(outward > 0.0, "{file}");
+        }
+    }
+}
+
+#[test]
+fn teapot_seams_weld() {
+    let Some(m) = corpus_mesh("teapot.obj") else {
+        return;
+    };
+    let before = analyze(&m);
+    let exact = weld(&m, 0.0).unwrap();
+    exact.validate().unwrap();
+    let welded = weld(&m, 1e-4).unwrap();
+    welded.validate().unwrap();
+    let after = analyze(&welded);
+    assert!(exact.num_vertices() >= welded.num_vertices());
+    assert!(welded.num_vertices() < m.num_vertices());
+    assert!(
+        after.boundary_edges.len() < before.boundary_edges.len(),
+        "{} -> {}",
+        before.boundary_edges.len(),
+        after.boundary_edges.len()
+    );
+    assert!(after.num_components < before.num_components);
+    assert!(after.non_manifold_vertices.len() < before.non_manifold_vertices.len());
+    // Welding moves no geometry: the area stays (up to faces that collapsed to slivers).
+    assert!((after.area - before.area).abs() < 1e-3 * before.area);
+}
+
+// ---------------------------------------------------------------------------------------------
+// Analytic meshes.
+
+fn unit_cube() -> PolyMesh {
+    let p = (0..8)
+        .map(|i| {
+            Point3::new(
+                f32::from(u8::from(i & 1 != 0)),
+                f32::from(u8::from(i & 2 != 0)),
+                f32::from(u8::from(i & 4 != 0)),
+            )
+        })
+        .collect();
+    let faces: [[u32; 4]; 6] = [
+        [0, 2, 3, 1],
+        [4, 5, 7, 6],
+        [0, 1, 5, 4],
+        [2, 6, 7, 3],
+        [0, 4, 6, 2],
+        [1, 3, 7, 5],
+    ];
+    PolyMesh::from_polygons(p, &faces).unwrap()
+}
+
+#[test]
+fn cube_area_volume_and_inside_out() {
+    let m = unit_cube();
+    let r = analyze(&m);
+    assert!((r.area - 6.0).abs() < 1e-12);
+    assert!((r.signed_volume - 1.0).abs() < 1e-12);
+    assert!(r.is_watertight);
+    let mut inside_out = m.clone();
+    for f in 0..inside_out.num_faces() {
+        let range = inside_out.face_corners(f);
+        inside_out.corner_positions[range].reverse();
+    }
+    let r = analyze(&inside_out);
+    assert!((r.signed_volume + 1.0).abs() < 1e-12);
+    assert!(r.is_watertight);
+}
+
+#[test]
+fn tetrahedron_volume() {
+    let p = vec![
+        Point3::new(1.0, 1.0, 1.0),
+        Point3::new(3.0, 1.0, 1.0),
+        Point3::new(1.0, 4.0, 1.0),
+        Point3::new(1.0, 1.0, 5.0),
+    ];
+    let m = PolyMesh::from_polygons(p, &[[0u32, 2, 1], [0, 1, 3], [0, 3, 2], [1, 2, 3]]).unwrap();
+    // Volume of the corner tetrahedron with legs 2, 3, 4: 2·3·4/6.
+    assert!((measure::signed_volume(&m) - 4.0).abs() < 1e-12);
+    assert_eq!(topology::euler_characteristic(&m), 2);
+}
+
+fn icosahedron() -> PolyMesh {
+    let t = (1.0 + 5f32.sqrt()) / 2.0;
+    let p = vec![
+        Point3::new(-1.0, t, 0.0),
+        Point3::new(1.0, t, 0.0),
+        Point3::new(-1.0, -t, 0.0),
+        Point3::new(1.0, -t, 0.0),
+        Point3::new(0.0, -1.0, t),
+        Point3::new(0.0, 1.0, t),
+        Point3::new(0.0, -1.0, -t),
+        Point3::new(0.0, 1.0, -t),
+        Point3::new(t, 0.0, -1.0),
+        Point3::new(t, 0.0, 1.0),
+        Point3::new(-t, 0.0, -1.0),
+        Point3::new(-t, 0.0, 1.0),
+    ];
+    let faces: [[u32; 3]; 20] = [
+        [0, 11, 5],
+        [0, 5, 1],
+        [0, 1, 7],
+        [0, 7, 10],
+        [0, 10, 11],
+        [1, 5, 9],
+        [5, 11, 4],
+        [11, 10, 2],
+        [10, 7, 6],
+        [7, 1, 8],
+        [3, 9, 4],
+        [3, 4, 2],
+        [3, 2, 6],
+        [3, 6, 8],
+        [3, 8, 9],
+        [4, 9, 5],
+        [2, 4, 11],
+        [6, 2, 10],
+        [8, 6, 7],
+        [9, 8, 1],
+    ];
+    PolyMesh::from_polygons(p, &faces).unwrap()
+}
+
+#[test]
+fn icosahedron_is_a_sphere() {
+    let m = icosahedron();
+    let r = analyze(&m);
+    assert_eq!(
+        (r.num_edges, r.euler_characteristic, r.genus),
+        (30, 2, Some(0))
+    );
+    assert!(r.is_watertight);
+    // Edge length 2: volume 5(3 + √5)/12 · 2³.
+    let expected = 5.0 * (3.0 + 5f64.sqrt()) / 12.0 * 8.0;
+    assert!((r.signed_volume - expected).abs() < 1e-5 * expected);
+    let h = HalfEdgeMesh::from_poly(&m).unwrap();
+    check_half_edge_invariants(&h, &m);
+    assert!((0..12).all(|v| h.valence(v) == 5));
+}
+
+/// A torus of `n × m` quads (radii 2 and 0.5).
+fn torus(n: u32, m: u32) -> PolyMesh {
+    let mut p = Vec::new();
+    for i in 0..n {
+        for j in 0..m {
+            let u = i as f32 / n as f32 * core::f32::consts::TAU;
+            let v = j as f32 / m as f32 * core::f32::consts::TAU;
+            let r = 2.0 + 0.5 * v.cos();
+            p.push(Point3::new(r * u.cos(), r * u.sin(), 0.5 * v.sin()));
+        }
+    }
+    let idx = |i: u32, j: u32| (i % n) * m + (j % m);
+    let mut faces = Vec::new();
+    for i in 0..n {
+        for j in 0..m {
+            faces.push([idx(i, j), idx(i + 1, j), idx(i + 1, j + 1), idx(i, j + 1)]);
+        }
+    }
+    PolyMesh::from_polygons(p, &faces).unwrap()
+}
+
+#[test]
+fn torus_has_genus_one() {
+    let m = torus(12, 8);
+    let r = analyze(&m);
+    assert_eq!(r.euler_characteristic, 0);
+    assert_eq!(r.genus, Some(1));
+    assert!(r.is_watertight);
+    assert!(r.signed_volume > 0.0);
+    let h = HalfEdgeMesh::from_poly(&m).unwrap();
+    check_half_edge_invariants(&h, &m);
+    assert_eq!(h.euler_characteristic(), 0);
+    // Triangulating keeps the topology.
+    assert_eq!(analyze(&triangulate(&m)).genus, Some(1));
+}
+
+#[test]
+fn disk_has_one_boundary_loop() {
+    // A fan of 10 triangles around a centre vertex.
+    let mut p = vec![Point3::ZERO];
+    let mut faces = Vec::new();
+    for i in 0..10u32 {
+        let a = i as f32 / 10.0 * core::f32::consts::TAU;
+        p.push(Point3::new(a.cos(), a.sin(), 0.0));
+        faces.push([0, 1 + i, 1 + (i + 1) % 10]);
+    }
+    let m = PolyMesh::from_polygons(p, &faces).unwrap();
+    let r = analyze(&m);
+    assert_eq!(r.boundary_loops, vec![(1..=10).collect::<Vec<u32>>()]);
+    assert_eq!((r.euler_characteristic, r.genus), (1, Some(0)));
+    let h = HalfEdgeMesh::from_poly(&m).unwrap();
+    check_half_edge_invariants(&h, &m);
+    assert_eq!(h.boundary_loops(), r.boundary_loops);
+    assert_eq!(h.vertex_neighbors(0).count(), 10);
+    assert!(!h.is_boundary_vertex(0));
+}
