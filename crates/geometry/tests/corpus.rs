@@ -344,6 +344,26 @@ fn corpus_counts_match_sources_md() {
 }
 
 #[test]
+fn control_cage_quads_triangulate_facing_their_polygon() {
+    let Some(m) = corpus_mesh("spot-control-mesh.obj") else {
+        return;
+    };
+    let t = triangulate(&m);
+    let mut tri = 0;
+    for f in 0..m.num_faces() {
+        let n = measure::face_vector_area(&m, f);
+        for _ in 0..m.face(f).len() - 2 {
+            let a = measure::face_vector_area(&t, tri);
+            assert!(a.dot(n) > 0.0, "face {f}, triangle {tri}");
+            // The triangles use the face's own corners.
+            assert!(t.face(tri).iter().all(|v| m.face(f).contains(v)));
+            tri += 1;
+        }
+    }
+    assert_eq!(tri, t.num_faces());
+}
+
+#[test]
 fn corpus_specific_topology() {
     if let Some(m) = corpus_mesh("stanford-bunny.obj") {
         let r = analyze(&m);

@@ -19,8 +19,9 @@
 //! * **`face`**: the list `vertex_indices` (or `vertex_index`) with any integer count and index
 //!   type, signed or unsigned. A face needs at least 3 indices; a negative or out-of-range
 //!   index is an error.
-//! * **`tristrips`**: the list `vertex_indices`, strips separated by `-1`, is turned into
-//!   triangles (alternating winding, degenerate triangles dropped).
+//! * **`tristrips`**: the list `vertex_indices`, strips separated by `-1` (or `4294967295` for
+//!   `uint` indices), is turned into triangles (alternating winding, degenerate triangles
+//!   dropped).
 //! * Every other element and property is skipped (lists included).
 //!
 //! ASCII bodies are read as whitespace-separated tokens (line breaks are not significant),
@@ -38,8 +39,9 @@
 //! vertices). Per-corner attributes are first made per-vertex with
 //! [`unify_corner_attributes`], which splits vertices along seams. PLY has no place for
 //! OBJ weights, lines, points, object/group/smoothing/material ranges or material libraries:
-//! they are dropped. ASCII output prints floats in Rust's shortest round-trip form, so
-//! `read_ply(write_ply(m))` gives back `m`'s bits (colours up to `uchar` quantisation).
+//! they are dropped. ASCII output prints floats in Rust's shortest round-trip form, so in all
+//! encodings reading gives back the written floats bit for bit (colours up to `uchar`
+//! quantisation): for a mesh with per-vertex attributes, `read_ply` inverts `write_ply`.
 //!
 //! ```
 //! use luxel_geometry::PolyMesh;
@@ -1358,7 +1360,7 @@ fn read_strips<S: Source>(
             for _ in 0..n {
                 let index = src.integer(item)?;
                 let location = src.last_location();
-                if index == -1 {
+                if index == -1 || (item == Scalar::U32 && index == i64::from(u32::MAX)) {
                     window = [None, None];
                     parity = false;
                     continue;
