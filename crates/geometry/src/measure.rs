@@ -15,8 +15,12 @@
 //! Surface area sums the faces' vector-area lengths. Signed volume uses the divergence
 //! theorem: each face is fanned from its first corner, and each fan triangle `(a, b, c)` adds
 //! the signed volume `a · (b × c) / 6` of the tetrahedron it forms with a reference point.
+//!
+//! Sums over faces run in parallel (rayon) over fixed chunks of faces and are combined in
+//! order, so the result does not depend on the number of threads.
 
-use luxel_math::{Normal3, Point3, Vector3d};
+use luxel_math::{Normal3, Point3, Point3d, Vector3d};
+use rayon::iter::{IntoParallelIterator, ParallelIterator};
 
 use crate::mesh::PolyMesh;
 
@@ -78,7 +82,14 @@ pub fn face_normals(mesh: &PolyMesh) -> Vec<Normal3> {
 /// Total surface area: the sum of the face areas (see the module docs for non-planar faces).
 #[must_use]
 pub fn surface_area(mesh: &PolyMesh) -> f64 {
-    (0..mesh.num_faces()).map(|f| face_area(mesh, f)).sum()
+    let parts = chunked(mesh.num_faces(), |faces| {
+        let mut area = 0.0;
+        for f in faces {
+            area += face_area(mesh, f);
+        }
+        area
+    });
+    parts.iter().fold(0.0, |s, a| s + a)
 }
 
 /// Signed enclosed volume by the divergence theorem: positive when the faces of a closed mesh
@@ -91,25 +102,51 @@ pub fn surface_area(mesh: &PolyMesh) -> f64 {
 /// that. Non-planar polygons are fanned from their first corner.
 #[must_use]
 pub fn signed_volume(mesh: &PolyMesh) -> f64 {
-    signed_volume_about(mesh, bounding_box(mesh))
+    let centre = volume_centre(bounding_box(mesh));
+    let parts = chunked(mesh.num_faces(), |faces| {
+        let mut six_v = 0.0;
+        for f in faces {
+            six_v += face_six_volume(mesh, f, centre);
+        }
+        six_v
+    });
+    parts.iter().fold(0.0, |s, v| s + v) / 6.0
 }
 
-/// [`signed_volume`] with the bounding box already computed.
-pub(crate) fn signed_volume_about(mesh: &PolyMesh, bounds: Option<(Point3, Point3)>) -> f64 {
-    let Some((lo, hi)) = bounds else { return 0.0 };
-    let centre = lo.as_f64().midpoint(hi.as_f64());
+/// The reference point of [`signed_volume`]: the centre of the bounding box.
+pub(crate) fn volume_centre(bounds: Option<(Point3, Point3)>) -> Point3d {
+    bounds.map_or(Point3d::ZERO, |(lo, hi)| lo.as_f64().midpoint(hi.as_f64()))
+}
+
+/// Six times the signed volume of the cone from `centre` over face `f`, fanned from its first
+/// corner.
+pub(crate) fn face_six_volume(mesh: &PolyMesh, f: usize, centre: Point3d) -> f64 {
+    let face = mesh.face(f);
+    let p = |i: u32| mesh.positions[i as usize].as_f64() - centre;
+    let a = p(face[0]);
+    let mut b = p(face[1]);
     let mut six_v = 0.0;
-    for face in mesh.faces() {
-        let p = |i: u32| mesh.positions[i as usize].as_f64() - centre;
-        let a = p(face[0]);
-        let mut b = p(face[1]);
-        for &i in &face[2..] {
-            let c = p(i);
-            six_v += a.dot(b.cross(c));
-            b = c;
-        }
+    for &i in &face[2..] {
+        let c = p(i);
+        six_v += a.dot(b.cross(c));
+        b = c;
     }
-    six_v / 6.0
+    six_v
+}
+
+/// Faces per parallel work item. Sums are formed per chunk in face order, then over the
+/// chunks in order, so results do not depend on the number of threads.
+pub(crate) const CHUNK: usize = 4096;
+
+/// `work` applied to consecutive ranges of [`CHUNK`] faces in parallel, results in order.
+pub(crate) fn chunked<T: Send>(
+    num_faces: usize,
+    work: impl Fn(core::ops::Range<usize>) -> T + Sync,
+) -> Vec<T> {
+    (0..num_faces.div_ceil(CHUNK))
+        .into_par_iter()
+        .map(|c| work(c * CHUNK..((c + 1) * CHUNK).min(num_faces)))
+        .collect()
 }
 
 /// The bounding box `(min, max)` of all positions (referenced or not), or `None` when the mesh
@@ -132,7 +169,6 @@ pub fn points_bounding_box(points: &[Point3]) -> Option<(Point3, Point3)> {
 #[cfg(test)]
 mod tests {
     use super::*;
-    use luxel_math::Point3d;
 
     fn cube(inside_out: bool) -> PolyMesh {
         let p = (0..8)

@@ -44,6 +44,7 @@
 //! Every function requires a mesh whose indices are in range ([`PolyMesh::validate`]); it
 //! panics on an index past the end of `positions`.
 
+use rayon::iter::{IntoParallelIterator, ParallelIterator};
 use rayon::slice::ParallelSliceMut;
 
 use crate::measure;
@@ -140,7 +141,26 @@ pub fn analyze(mesh: &PolyMesh) -> MeshReport {
         euler_characteristic,
         boundary_loops.len(),
     );
+    // One parallel pass over the faces for area, volume and degeneracy, summed as
+    // `measure::surface_area` and `measure::signed_volume` sum (same chunks, same order).
     let bounds = measure::bounding_box(mesh);
+    let centre = measure::volume_centre(bounds);
+    let parts = measure::chunked(mesh.num_faces(), |faces| {
+        let (mut area, mut six_v, mut degenerate) = (0.0, 0.0, Vec::new());
+        let mut scratch = Vec::new();
+        for f in faces {
+            let a = measure::face_area(mesh, f);
+            area += a;
+            six_v += measure::face_six_volume(mesh, f, centre);
+            if is_degenerate(mesh, f, 2.0 * a, DEGENERATE_RELATIVE_HEIGHT, &mut scratch) {
+                degenerate.push(crate::mesh::to_u32(f));
+            }
+        }
+        (area, six_v, degenerate)
+    });
+    let area = parts.iter().fold(0.0, |s, p| s + p.0);
+    let signed_volume = parts.iter().fold(0.0, |s, p| s + p.1) / 6.0;
+    let degenerate_faces = parts.into_iter().flat_map(|p| p.2).collect();
     MeshReport {
         num_vertices: mesh.num_vertices(),
         num_referenced_vertices,
@@ -153,7 +173,7 @@ pub fn analyze(mesh: &PolyMesh) -> MeshReport {
         non_manifold_edges: edges.non_manifold,
         inconsistently_oriented_edges: edges.inconsistent,
         non_manifold_vertices,
-        degenerate_faces: degenerate_faces(mesh),
+        degenerate_faces,
         duplicate_faces: duplicate_faces(mesh),
         num_components,
         euler_characteristic,
@@ -162,8 +182,8 @@ pub fn analyze(mesh: &PolyMesh) -> MeshReport {
         is_closed,
         is_oriented,
         is_watertight: is_closed && is_manifold && is_oriented,
-        area: measure::surface_area(mesh),
-        signed_volume: measure::signed_volume_about(mesh, bounds),
+        area,
+        signed_volume,
         bbox: bounds.map(|(lo, hi)| [lo.to_array(), hi.to_array()]),
     }
 }
@@ -338,27 +358,40 @@ pub fn degenerate_faces(mesh: &PolyMesh) -> Vec<u32> {
 /// exactly zero area and faces that repeat a vertex).
 #[must_use]
 pub fn degenerate_faces_with_tolerance(mesh: &PolyMesh, tolerance: f64) -> Vec<u32> {
-    let mut out = Vec::new();
-    let mut scratch = Vec::new();
-    for f in 0..mesh.num_faces() {
-        let face = mesh.face(f);
-        if has_repeated_vertex(face, &mut scratch).is_some() {
-            out.push(crate::mesh::to_u32(f));
-            continue;
-        }
-        let twice_area = measure::face_vector_area(mesh, f).length() * 2.0;
-        let mut longest2 = 0.0f64;
-        for (i, &a) in face.iter().enumerate() {
-            let b = face[(i + 1) % face.len()];
-            let d = mesh.positions[b as usize].as_f64() - mesh.positions[a as usize].as_f64();
-            longest2 = longest2.max(d.length_squared());
-        }
-        // `!(a > b)` rather than `a <= b` so that NaN areas count as degenerate.
-        if !(twice_area > tolerance * longest2) {
-            out.push(crate::mesh::to_u32(f));
-        }
+    let parts = measure::chunked(mesh.num_faces(), |faces| {
+        let mut scratch = Vec::new();
+        faces
+            .filter(|&f| {
+                let twice_area = 2.0 * measure::face_area(mesh, f);
+                is_degenerate(mesh, f, twice_area, tolerance, &mut scratch)
+            })
+            .map(crate::mesh::to_u32)
+            .collect::<Vec<u32>>()
+    });
+    parts.concat()
+}
+
+/// Whether face `f`, of area `twice_area / 2`, repeats a vertex or is flat within `tolerance`.
+fn is_degenerate(
+    mesh: &PolyMesh,
+    f: usize,
+    twice_area: f64,
+    tolerance: f64,
+    scratch: &mut Vec<u32>,
+) -> bool {
+    let face = mesh.face(f);
+    if has_repeated_vertex(face, scratch).is_some() {
+        return true;
     }
-    out
+    let mut longest2 = 0.0f64;
+    let mut prev = mesh.positions[face[face.len() - 1] as usize].as_f64();
+    for &v in face {
+        let p = mesh.positions[v as usize].as_f64();
+        longest2 = longest2.max((p - prev).length_squared());
+        prev = p;
+    }
+    // `!(a > b)` rather than `a <= b` so that NaN areas count as degenerate.
+    !(twice_area > tolerance * longest2)
 }
 
 /// Faces whose cycle of vertices equals that of an earlier face, up to rotation and reversal
@@ -366,32 +399,48 @@ pub fn degenerate_faces_with_tolerance(mesh: &PolyMesh, tolerance: f64) -> Vec<u
 /// and `[0, 2, 1, 3]` are not). The first copy is not listed. Ascending.
 #[must_use]
 pub fn duplicate_faces(mesh: &PolyMesh) -> Vec<u32> {
-    // Write each face's canonical form (rotated to start at its smallest vertex, read in the
-    // direction that is lexicographically smaller) into one flat buffer.
-    let nc = mesh.num_corners();
-    let mut canon = vec![0u32; nc];
-    for f in 0..mesh.num_faces() {
-        let r = mesh.face_corners(f);
-        canonical_cycle(&mesh.corner_positions[r.clone()], &mut canon[r]);
-    }
-    let starts = &mesh.face_starts;
-    let key = |f: u32| -> &[u32] {
-        let f = f as usize;
-        &canon[starts[f] as usize..starts[f + 1] as usize]
-    };
-    let mut order: Vec<u32> = (0..crate::mesh::to_u32(mesh.num_faces())).collect();
-    order.par_sort_unstable_by(|&a, &b| {
-        let (ka, kb) = (key(a), key(b));
-        ka.len()
-            .cmp(&kb.len())
-            .then_with(|| ka.cmp(kb))
-            .then(a.cmp(&b))
-    });
-    let mut out: Vec<u32> = order
-        .windows(2)
-        .filter(|w| key(w[0]) == key(w[1]))
-        .map(|w| w[1])
+    // Sort faces by a 32-bit hash of their canonical form (rotated to start at the smallest
+    // vertex, read in the direction that is lexicographically smaller), the face index in the
+    // low bits; then compare canonical forms exactly within runs of equal hashes.
+    let nf = mesh.num_faces();
+    let mut keys: Vec<u64> = (0..nf)
+        .into_par_iter()
+        .map(|f| {
+            let face = mesh.face(f);
+            let hash = cycle_hash(face, canonical_reading(face));
+            (u64::from(hash) << 32) | f as u64
+        })
         .collect();
+    keys.par_sort_unstable();
+    let mut out = Vec::new();
+    let mut run: Vec<u32> = Vec::new();
+    let mut i = 0;
+    while i < keys.len() {
+        let mut j = i + 1;
+        while j < keys.len() && keys[j] >> 32 == keys[i] >> 32 {
+            j += 1;
+        }
+        if j - i > 1 {
+            run.clear();
+            run.extend(keys[i..j].iter().map(|&k| entry_corner(k)));
+            let canon = |f: u32| {
+                let face = mesh.face(f as usize);
+                (face.len(), canonical_iter(face, canonical_reading(face)))
+            };
+            // Equal forms end up adjacent, lowest face first.
+            run.sort_by(|&a, &b| {
+                let ((la, ia), (lb, ib)) = (canon(a), canon(b));
+                la.cmp(&lb).then_with(|| ia.cmp(ib)).then(a.cmp(&b))
+            });
+            for w in run.windows(2) {
+                let ((la, ia), (lb, ib)) = (canon(w[0]), canon(w[1]));
+                if la == lb && ia.eq(ib) {
+                    out.push(w[1]);
+                }
+            }
+        }
+        i = j;
+    }
     out.sort_unstable();
     out
 }
@@ -466,42 +515,56 @@ pub(crate) fn has_repeated_vertex(face: &[u32], scratch: &mut Vec<u32>) -> Optio
     }
 }
 
-/// Writes the canonical form of the cyclic sequence `face` into `out` (same length): the
-/// lexicographically smallest of its rotations and their reversals.
-fn canonical_cycle(face: &[u32], out: &mut [u32]) {
+/// Where the canonical reading of the cyclic sequence `face` starts and whether it goes
+/// forward: the lexicographically smallest of all rotations and their reversals (it starts at
+/// an occurrence of the smallest vertex).
+fn canonical_reading(face: &[u32]) -> (usize, bool) {
+    let Some(&m) = face.iter().min() else {
+        return (0, true);
+    };
+    let mut best = (0, true);
+    let mut found = false;
+    for start in (0..face.len()).filter(|&i| face[i] == m) {
+        for forward in [true, false] {
+            let better = !found
+                || canonical_iter(face, (start, forward))
+                    .cmp(canonical_iter(face, best))
+                    .is_lt();
+            if better {
+                best = (start, forward);
+                found = true;
+            }
+        }
+    }
+    best
+}
+
+/// The cyclic sequence `face` read from `start`, forward or backward.
+fn canonical_iter(face: &[u32], (start, forward): (usize, bool)) -> impl Iterator<Item = u32> + '_ {
     let k = face.len();
-    let Some(&m) = face.iter().min() else { return };
-    // Reading of `face` starting at `start` in direction `forward`, element `j`.
-    let at = |start: usize, forward: bool, j: usize| {
+    (0..k).map(move |j| {
         if forward {
             face[(start + j) % k]
         } else {
             face[(start + k - j) % k]
         }
-    };
-    let mut best: Option<(usize, bool)> = None;
-    for start in (0..k).filter(|&i| face[i] == m) {
-        for forward in [true, false] {
-            best = match best {
-                None => Some((start, forward)),
-                Some((bs, bf)) => {
-                    let smaller = (0..k)
-                        .map(|j| at(start, forward, j).cmp(&at(bs, bf, j)))
-                        .find(|o| o.is_ne())
-                        .is_some_and(core::cmp::Ordering::is_lt);
-                    if smaller {
-                        Some((start, forward))
-                    } else {
-                        Some((bs, bf))
-                    }
-                }
-            };
-        }
+    })
+}
+
+/// A 32-bit hash of a face's canonical reading (FxHash-style mixing, then the high half of a
+/// 64-bit finaliser).
+fn cycle_hash(face: &[u32], reading: (usize, bool)) -> u32 {
+    let mut h = face.len() as u64;
+    for v in canonical_iter(face, reading) {
+        h = (h.rotate_left(5) ^ u64::from(v)).wrapping_mul(0x51_7c_c1_b7_27_22_0a_95);
     }
-    let (s, fw) = best.unwrap_or((0, true));
-    for (j, o) in out.iter_mut().enumerate() {
-        *o = at(s, fw, j);
-    }
+    // splitmix64's finaliser spreads the bits.
+    h ^= h >> 30;
+    h = h.wrapping_mul(0xbf58_476d_1ce4_e5b9);
+    h ^= h >> 27;
+    h = h.wrapping_mul(0x94d0_49bb_1331_11eb);
+    h ^= h >> 31;
+    (h >> 32) as u32
 }
 
 /// All face sides of a mesh, bucketed under their smaller vertex index and sorted by the
@@ -1043,13 +1106,11 @@ mod tests {
     }
 
     #[test]
-    fn canonical_cycle_handles_repeated_minimum() {
-        let mut out = [0; 6];
-        canonical_cycle(&[3, 0, 5, 0, 4, 9], &mut out);
-        assert_eq!(out, [0, 3, 9, 4, 0, 5]);
-        let mut again = [0; 6];
-        canonical_cycle(&[0, 5, 3, 9, 4, 0][..], &mut again);
-        assert_eq!(again, [0, 0, 4, 9, 3, 5]);
+    fn canonical_reading_handles_repeated_minimum() {
+        let canon = |f: &[u32]| canonical_iter(f, canonical_reading(f)).collect::<Vec<_>>();
+        assert_eq!(canon(&[3, 0, 5, 0, 4, 9]), [0, 3, 9, 4, 0, 5]);
+        assert_eq!(canon(&[0, 5, 3, 9, 4, 0]), [0, 0, 4, 9, 3, 5]);
+        assert_eq!(canon(&[2, 1, 0]), [0, 1, 2]);
     }
 
     #[test]

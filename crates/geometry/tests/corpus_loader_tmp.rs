@@ -7,7 +7,8 @@ fn load(file: &str) -> luxel_geometry::PolyMesh {
         match words.next() {
             Some("v") => {
                 let c: Vec<f32> = words.take(3).map(|w| w.parse().unwrap()).collect();
-                mesh.positions.push(luxel_math::Point3::new(c[0], c[1], c[2]));
+                mesh.positions
+                    .push(luxel_math::Point3::new(c[0], c[1], c[2]));
             }
             Some("f") => {
                 face.clear();

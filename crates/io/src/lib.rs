@@ -1,6 +1,7 @@
 //! luxel's file formats.
 pub mod atomic;
 pub mod error;
+pub mod image;
 pub mod mesh_file;
 pub mod mtl;
 pub mod obj;

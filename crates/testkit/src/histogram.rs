@@ -13,7 +13,7 @@ use crate::chi2::{chi2_test, Chi2Result};
 use crate::integrate::integrate_2d_simpson;
 
 /// Relative accuracy used when a histogram integrates a density over its cells.
-const CELL_REL_TOL: f64 = 1e-10;
+const CELL_REL_TOL: f64 = 1e-7;
 
 /// Counts of 2D samples over an `nx` by `ny` grid of equal cells covering
 /// `x_range[0]..=x_range[1]` by `y_range[0]..=y_range[1]`.
