@@ -1,4 +1,5 @@
 //! `cargo xtask tidy`: runs the workspace's tidy checks (see the library docs).
+#![allow(clippy::print_stderr)] // xtask is a command-line tool: printing is its job.
 
 use std::process::ExitCode;
 

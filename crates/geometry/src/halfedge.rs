@@ -30,6 +30,29 @@
 //! [`HalfEdgeMesh::from_poly`] refuses input that cannot satisfy these: an edge shared by more
 //! than two faces, an edge used twice in the same direction (inconsistent orientation), a
 //! vertex whose faces form several fans, a face that repeats a vertex.
+//!
+//! # Example
+//! ```
+//! use luxel_geometry::halfedge::HalfEdgeMesh;
+//! use luxel_geometry::PolyMesh;
+//! use luxel_math::Point3;
+//!
+//! // A fan of four triangles around vertex 0.
+//! let p = vec![
+//!     Point3::ZERO,
+//!     Point3::new(1.0, 0.0, 0.0),
+//!     Point3::new(0.0, 1.0, 0.0),
+//!     Point3::new(-1.0, 0.0, 0.0),
+//!     Point3::new(0.0, -1.0, 0.0),
+//! ];
+//! let faces = [[0u32, 1, 2], [0, 2, 3], [0, 3, 4], [0, 4, 1]];
+//! let mesh = HalfEdgeMesh::from_poly(&PolyMesh::from_polygons(p, &faces).unwrap()).unwrap();
+//! assert_eq!(mesh.valence(0), 4);
+//! assert!(!mesh.is_boundary_vertex(0));
+//! // Counter-clockwise from one boundary neighbour to the other.
+//! assert_eq!(mesh.vertex_neighbors(1).collect::<Vec<_>>(), vec![2, 0, 4]);
+//! assert_eq!(mesh.boundary_loops(), vec![vec![1, 2, 3, 4]]);
+//! ```
 
 use luxel_math::Point3;
 

@@ -18,6 +18,23 @@
 //!
 //! Sums over faces run in parallel (rayon) over fixed chunks of faces and are combined in
 //! order, so the result does not depend on the number of threads.
+//!
+//! # Example
+//! ```
+//! use luxel_geometry::{measure, PolyMesh};
+//! use luxel_math::Point3;
+//!
+//! // The corner tetrahedron of the unit cube, faces wound outward.
+//! let p = vec![
+//!     Point3::ZERO,
+//!     Point3::new(1.0, 0.0, 0.0),
+//!     Point3::new(0.0, 1.0, 0.0),
+//!     Point3::new(0.0, 0.0, 1.0),
+//! ];
+//! let tet = PolyMesh::from_polygons(p, &[[0u32, 2, 1], [0, 1, 3], [0, 3, 2], [1, 2, 3]]).unwrap();
+//! assert!((measure::signed_volume(&tet) - 1.0 / 6.0).abs() < 1e-12);
+//! assert_eq!(measure::bounding_box(&tet), Some((Point3::ZERO, Point3::new(1.0, 1.0, 1.0))));
+//! ```
 
 use luxel_math::{Normal3, Point3, Point3d, Vector3d};
 use rayon::iter::{IntoParallelIterator, ParallelIterator};

@@ -13,6 +13,18 @@
 //! Sums are formed in `f64`. A vertex that no face uses, or whose weighted normals cancel or
 //! have zero weight, gets the zero normal `(0, 0, 0)` (never NaN); callers that need a unit
 //! vector must check for it.
+//!
+//! # Example
+//! ```
+//! use luxel_geometry::normals::{vertex_normals, NormalWeighting};
+//! use luxel_geometry::PolyMesh;
+//! use luxel_math::{Normal3, Point3};
+//!
+//! let p = vec![Point3::ZERO, Point3::new(1.0, 0.0, 0.0), Point3::new(0.0, 1.0, 0.0)];
+//! let tri = PolyMesh::from_polygons(p, &[[0u32, 1, 2]]).unwrap();
+//! let n = vertex_normals(&tri, NormalWeighting::Angle);
+//! assert_eq!(n, vec![Normal3::new(0.0, 0.0, 1.0); 3]);
+//! ```
 
 use luxel_math::{Normal3, Point3, Point3d, Vector3d};
 
@@ -30,7 +42,8 @@ pub enum NormalWeighting {
 }
 
 /// One unit normal per position of `mesh` (`(0, 0, 0)` where none is defined, see the module
-/// docs). Faces wind counter-clockwise around their normal.
+/// docs). Faces wind counter-clockwise around their normal. Panics if an index is out of
+/// range ([`PolyMesh::validate`]).
 #[must_use]
 pub fn vertex_normals(mesh: &PolyMesh, weighting: NormalWeighting) -> Vec<Normal3> {
     let mut sums = vec![Vector3d::ZERO; mesh.num_vertices()];

@@ -38,11 +38,28 @@
 //! # Cost
 //! Edges are found by bucketing each face side under its smaller vertex index (a counting
 //! sort) and sorting each small bucket, so the edge table is built in O(n) time and linear
-//! memory; fans and components use union-find. Duplicate faces sort canonical face forms, in
-//! O(n log n).
+//! memory; fans and components use union-find. Duplicate faces sort hashes of canonical face
+//! forms, in O(n log n). Per-face sums and the sort run in parallel (rayon) and give the same
+//! result for any number of threads.
 //!
 //! Every function requires a mesh whose indices are in range ([`PolyMesh::validate`]); it
 //! panics on an index past the end of `positions`.
+//!
+//! # Example
+//! ```
+//! use luxel_geometry::{topology, PolyMesh};
+//! use luxel_math::Point3;
+//!
+//! // Two triangles sharing an edge: a square with one boundary loop.
+//! let p = [[0.0, 0.0], [1.0, 0.0], [1.0, 1.0], [0.0, 1.0]].map(|[x, y]| Point3::new(x, y, 0.0));
+//! let square = PolyMesh::from_polygons(p.to_vec(), &[[0u32, 1, 2], [0, 2, 3]]).unwrap();
+//! let report = topology::analyze(&square);
+//! assert_eq!(report.num_edges, 5);
+//! assert_eq!(report.boundary_loops, vec![vec![0, 1, 2, 3]]);
+//! assert_eq!((report.euler_characteristic, report.genus), (1, Some(0)));
+//! assert!(report.is_manifold && report.is_oriented && !report.is_closed);
+//! assert_eq!(report.area, 1.0);
+//! ```
 
 use rayon::iter::{IntoParallelIterator, ParallelIterator};
 use rayon::slice::ParallelSliceMut;
@@ -114,9 +131,10 @@ pub struct MeshReport {
 }
 
 /// Analyses the topology and measures of `mesh` in one pass structure: one edge table, one
-/// union-find over corners for fans, one over vertices for components.
+/// union-find over corners for fans, one over vertices for components, one parallel pass over
+/// the faces for area, volume and degeneracy, one sort for duplicates.
 ///
-/// Takes O(n log n) time (a few milliseconds for 70k triangles) and linear memory.
+/// Takes O(n log n) time and linear memory.
 #[must_use]
 pub fn analyze(mesh: &PolyMesh) -> MeshReport {
     let table = EdgeTable::new(mesh);
@@ -299,8 +317,24 @@ pub fn euler_characteristic(mesh: &PolyMesh) -> i64 {
 /// give a non-negative integer.
 #[must_use]
 pub fn genus(mesh: &PolyMesh) -> Option<i64> {
-    let r = analyze_topology_only(mesh);
-    r.genus
+    let table = EdgeTable::new(mesh);
+    let edges = classify_edges(mesh, &table);
+    let mut wedges = Wedges::new(mesh, &table);
+    let non_manifold_vertices = non_manifold_vertices_from(mesh, &edges, &mut wedges);
+    let loops = boundary_loops_from(mesh, &table, &mut wedges);
+    let chi = euler(
+        referenced_vertex_count(mesh),
+        edges.num_edges,
+        mesh.num_faces(),
+    );
+    genus_from(
+        edges.non_manifold.is_empty()
+            && non_manifold_vertices.is_empty()
+            && edges.inconsistent.is_empty(),
+        num_components(mesh),
+        chi,
+        loops.len(),
+    )
 }
 
 /// No non-manifold edges and no non-manifold vertices.
@@ -390,8 +424,8 @@ fn is_degenerate(
         longest2 = longest2.max((p - prev).length_squared());
         prev = p;
     }
-    // `!(a > b)` rather than `a <= b` so that NaN areas count as degenerate.
-    !(twice_area > tolerance * longest2)
+    // A NaN area (from NaN coordinates) counts as degenerate.
+    twice_area.is_nan() || twice_area <= tolerance * longest2
 }
 
 /// Faces whose cycle of vertices equals that of an earlier face, up to rotation and reversal
@@ -447,33 +481,6 @@ pub fn duplicate_faces(mesh: &PolyMesh) -> Vec<u32> {
 
 // ---------------------------------------------------------------------------------------------
 // Internals shared with `halfedge`.
-
-/// Report without the measures and face lists, for [`genus`].
-struct TopologyOnly {
-    genus: Option<i64>,
-}
-
-fn analyze_topology_only(mesh: &PolyMesh) -> TopologyOnly {
-    let table = EdgeTable::new(mesh);
-    let edges = classify_edges(mesh, &table);
-    let mut wedges = Wedges::new(mesh, &table);
-    let nmv = non_manifold_vertices_from(mesh, &edges, &mut wedges);
-    let loops = boundary_loops_from(mesh, &table, &mut wedges);
-    let (c, _) = components_from(mesh);
-    let chi = euler(
-        referenced_vertex_count(mesh),
-        edges.num_edges,
-        mesh.num_faces(),
-    );
-    TopologyOnly {
-        genus: genus_from(
-            edges.non_manifold.is_empty() && nmv.is_empty() && edges.inconsistent.is_empty(),
-            c,
-            chi,
-            loops.len(),
-        ),
-    }
-}
 
 #[allow(clippy::cast_possible_wrap)] // Counts of a mesh in memory fit in i64.
 fn euler(v: usize, e: usize, f: usize) -> i64 {

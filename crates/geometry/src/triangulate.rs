@@ -20,6 +20,19 @@
 //! coordinates) is fanned from its first corner, and when no ear is found in a full turn around
 //! the remaining polygon (self-intersection, rounding) the most convex corner is cut off.
 //! Cost: O(n²) per polygon in the worst case, O(n) for convex ones.
+//!
+//! # Example
+//! ```
+//! use luxel_geometry::triangulate::triangulate_polygon;
+//! use luxel_math::Point3d;
+//!
+//! // An L-shape: the reflex corner 3 must not be cut off.
+//! let l = [[0.0, 0.0], [2.0, 0.0], [2.0, 1.0], [1.0, 1.0], [1.0, 2.0], [0.0, 2.0]]
+//!     .map(|[x, y]| Point3d::new(x, y, 0.0));
+//! let triangles = triangulate_polygon(&l);
+//! assert_eq!(triangles.len(), 4);
+//! assert!(!triangles.contains(&[2, 3, 4]));
+//! ```
 
 use luxel_math::{Point3d, Vector3d};
 

@@ -27,6 +27,27 @@
 //! [`crate::topology::duplicate_faces`]). In lines, consecutive repeats collapse and lines
 //! left with fewer than 2 vertices are removed. Texture coordinates and normals are not
 //! welded.
+//!
+//! # Example
+//! ```
+//! use luxel_geometry::{weld::weld, PolyMesh};
+//! use luxel_math::Point3;
+//!
+//! // Two triangles written with their own copies of the shared edge, one off by 1e-6.
+//! let p = vec![
+//!     Point3::new(0.0, 0.0, 0.0),
+//!     Point3::new(1.0, 0.0, 0.0),
+//!     Point3::new(0.0, 1.0, 0.0),
+//!     Point3::new(1.0, 0.0, 0.0),
+//!     Point3::new(1.0, 1.0, 0.0),
+//!     Point3::new(0.0, 1.0 + 1e-6, 0.0),
+//! ];
+//! let soup = PolyMesh::from_polygons(p, &[[0u32, 1, 2], [3, 4, 5]]).unwrap();
+//! let welded = weld(&soup, 1e-5).unwrap();
+//! assert_eq!(welded.num_vertices(), 4);
+//! assert_eq!(welded.face(1), &[1, 3, 2]);
+//! assert!(weld(&soup, -1.0).is_err());
+//! ```
 
 use std::collections::HashMap;
 use std::hash::{BuildHasherDefault, Hasher};
@@ -169,7 +190,7 @@ pub fn weld(mesh: &PolyMesh, eps: f32) -> Result<PolyMesh, WeldError> {
 /// # Errors
 /// [`WeldError::InvalidDistance`] when `eps` is negative, NaN or infinite.
 pub fn weld_positions(positions: &[Point3], eps: f32) -> Result<Vec<u32>, WeldError> {
-    if !(eps >= 0.0 && eps.is_finite()) {
+    if eps < 0.0 || !eps.is_finite() {
         return Err(WeldError::InvalidDistance { eps });
     }
     if eps == 0.0 {
@@ -211,7 +232,7 @@ fn grid_weld(positions: &[Point3], eps: f64) -> Vec<u32> {
     let eps2 = eps * eps;
     #[allow(clippy::cast_possible_truncation)] // Saturating casts; far cells only cost time.
     let cell = |x: f64| (x / cell_size).floor() as i64;
-    let mut heads: HashMap<[i64; 3], u32, BuildHasherDefault<CellHasher>> =
+    let mut heads: HashMap<(i64, i64, i64), u32, BuildHasherDefault<CellHasher>> =
         HashMap::with_capacity_and_hasher(positions.len(), BuildHasherDefault::default());
     let mut next_in_cell = vec![END; positions.len()];
     let mut rep: Vec<u32> = (0..to_u32(positions.len())).collect();
@@ -226,11 +247,11 @@ fn grid_weld(positions: &[Point3], eps: f64) -> Vec<u32> {
         for dz in 0..2 {
             for dy in 0..2 {
                 for dx in 0..2 {
-                    let key = [
+                    let key = (
                         lo[0].saturating_add(dx),
                         lo[1].saturating_add(dy),
                         lo[2].saturating_add(dz),
-                    ];
+                    );
                     let Some(&head) = heads.get(&key) else {
                         continue;
                     };
@@ -245,7 +266,7 @@ fn grid_weld(positions: &[Point3], eps: f64) -> Vec<u32> {
             }
         }
         if best == END {
-            let key = [p.x, p.y, p.z].map(cell);
+            let key = (cell(p.x), cell(p.y), cell(p.z));
             let head = heads.entry(key).or_insert(END);
             next_in_cell[v] = *head;
             *head = to_u32(v);
@@ -267,8 +288,10 @@ impl Hasher for CellHasher {
     }
 
     fn write(&mut self, bytes: &[u8]) {
-        for &b in bytes {
-            self.write_u64(u64::from(b));
+        for chunk in bytes.chunks(8) {
+            let mut word = [0u8; 8];
+            word[..chunk.len()].copy_from_slice(chunk);
+            self.write_u64(u64::from_le_bytes(word));
         }
     }
 

@@ -349,18 +349,45 @@ fn control_cage_quads_triangulate_facing_their_polygon() {
         return;
     };
     let t = triangulate(&m);
+    let p = |v: u32| m.positions[v as usize].as_f64();
     let mut tri = 0;
+    let mut twisted = 0;
     for f in 0..m.num_faces() {
+        let face = m.face(f);
         let n = measure::face_vector_area(&m, f);
-        for _ in 0..m.face(f).len() - 2 {
-            let a = measure::face_vector_area(&t, tri);
-            assert!(a.dot(n) > 0.0, "face {f}, triangle {tri}");
+        let mut sum = luxel_math::Vector3d::ZERO;
+        let mut flipped = false;
+        for _ in 0..face.len() - 2 {
             // The triangles use the face's own corners.
-            assert!(t.face(tri).iter().all(|v| m.face(f).contains(v)));
+            assert!(t.face(tri).iter().all(|v| face.contains(v)));
+            let a = measure::face_vector_area(&t, tri);
+            flipped |= a.dot(n) <= 0.0;
+            sum += a;
             tri += 1;
+        }
+        // Any triangulation of a polygon has the polygon's vector area.
+        assert!(
+            (sum - n).length() <= 1e-12 * n.length().max(1e-12),
+            "face {f}"
+        );
+        if flipped {
+            // Allowed only for a twisted face that no triangulation covers facing its normal
+            // (every triangulation of a quad or pentagon is a fan from one of its corners).
+            assert!(face.len() <= 5);
+            let k = face.len();
+            let fan_is_clean = |c: usize| {
+                (1..k - 1).all(|i| {
+                    let (a, b, d) = (face[c], face[(c + i) % k], face[(c + i + 1) % k]);
+                    (p(b) - p(a)).cross(p(d) - p(a)).dot(n) > 0.0
+                })
+            };
+            assert!((0..k).all(|c| !fan_is_clean(c)), "face {f}");
+            twisted += 1;
         }
     }
     assert_eq!(tri, t.num_faces());
+    // Two thin twisted quads (face 60 is one) have two reflex corners seen along their normal.
+    assert_eq!(twisted, 2);
 }
 
 #[test]

@@ -4,6 +4,7 @@
 //! the time and the triangle count printed below.
 //!
 //! Run: `cargo bench -p luxel-io --bench obj_read`
+#![allow(clippy::print_stderr)] // a test/bench reports its measurements
 
 use criterion::{criterion_group, criterion_main, BenchmarkId, Criterion, Throughput};
 use std::fmt::Write as _;

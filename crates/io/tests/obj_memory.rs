@@ -3,6 +3,7 @@
 //! A counting global allocator records the high-water mark of live heap bytes during
 //! `read_obj`; the input bytes are allocated before the measurement starts (a file is
 //! memory-mapped by `read_mesh`, so it is not on the heap in real use either).
+#![allow(clippy::print_stderr)] // a test/bench reports its measurements
 
 use std::alloc::{GlobalAlloc, Layout, System};
 use std::sync::atomic::{AtomicUsize, Ordering};

@@ -307,8 +307,8 @@ macro_rules! define_bounds {
                         }
                         continue;
                     }
-                    if !(inv != 0.0) {
-                        // Zero (infinite direction) or NaN.
+                    if inv == 0.0 || inv.is_nan() {
+                        // From an infinite or NaN direction component.
                         return None;
                     }
                     // Pick the near plane by the direction's sign rather than by comparing

@@ -175,8 +175,12 @@ mod tests {
 
     #[test]
     fn known_values() {
-        assert!((srgb_encode(0.5) - 0.735_356_98).abs() < 1e-6);
-        assert!((srgb_decode(0.735_356_98) - 0.5).abs() < 1e-6);
+        // 1.055 * 0.5^(1 / 2.4) - 0.055, evaluated in f64.
+        let half = 0.735_356_983_052_449_5_f64;
+        assert!((f64::from(srgb_encode(0.5)) - half).abs() < 1e-6);
+        #[allow(clippy::cast_possible_truncation)]
+        let half_f32 = half as f32;
+        assert!((srgb_decode(half_f32) - 0.5).abs() < 1e-6);
         assert_eq!(srgb_encode(0.0), 0.0);
         assert!((srgb_encode(1.0) - 1.0).abs() < 1e-6);
         assert!((srgb_decode(1.0) - 1.0).abs() < 1e-6);

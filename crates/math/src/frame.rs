@@ -97,7 +97,7 @@ mod tests {
             ("|x × y - z|", (f.x.cross(f.y) - f.z).length()),
         ];
         for (name, err) in checks {
-            if !(err.abs() <= tol) {
+            if err.is_nan() || err.abs() > tol {
                 return Err(format!("{name} = {err:e} for {f:?}"));
             }
         }

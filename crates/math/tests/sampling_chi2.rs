@@ -7,7 +7,7 @@
 //! [`NUM_TESTS`] tests that should pass (Šidák correction). The negative tests at the end
 //! prove that the test can fail: a wrong pdf must be rejected at the same level.
 
-use core::f64::consts::{PI, TAU};
+use core::f64::consts::TAU;
 
 use luxel_math::sampling::{
     cosine_hemisphere_pdf, sample_cosine_hemisphere, sample_uniform_disk_concentric,
@@ -148,8 +148,9 @@ fn triangle_histogram(stream: u64, warp: impl Fn(Point2) -> [f32; 3]) -> Histogr
 fn triangle_expected(hist: &Histogram2d) -> Vec<f64> {
     // The reference triangle has area 1/2.
     let pdf = f64::from(uniform_triangle_pdf(0.5));
-    let n = f64::from(hist.total() as u32);
-    let h = 1.0 / N_TRI as f64;
+    let n = f64::from(SAMPLES);
+    let h = 1.0 / f64::from(u32::try_from(N_TRI).unwrap_or(1));
+    assert_eq!(hist.nx(), N_TRI);
     let mut expected = Vec::with_capacity(N_TRI * N_TRI);
     for j in 0..N_TRI {
         for i in 0..N_TRI {
@@ -174,20 +175,34 @@ fn uniform_triangle_matches_its_pdf() {
         .unwrap();
 }
 
+/// The total probability a histogram assigns to a pdf: the sum of its expected counts for
+/// a single sample.
+fn total_probability(domain: SphereDomain, pdf: impl Fn([f64; 3]) -> f64) -> f64 {
+    let mut hist = DirectionHistogram::new(domain, N_COS_THETA, N_PHI);
+    hist.add([0.0, 0.0, 1.0]);
+    hist.expected_counts(pdf).iter().sum()
+}
+
 #[test]
-fn expected_counts_sum_to_the_sample_count() {
-    // A check of the test harness itself: each pdf integrates to one over its domain.
-    for (domain, pdf) in [
+fn pdfs_integrate_to_one_over_their_domain() {
+    // A check of the harness itself, and of the pdf functions' normalization.
+    let sphere = f64::from(uniform_sphere_pdf());
+    let hemisphere = f64::from(uniform_hemisphere_pdf());
+    for (name, total) in [
         (
-            SphereDomain::Sphere,
-            Box::new(|_: [f64; 3]| 1.0 / (4.0 * PI)) as Box<dyn Fn([f64; 3]) -> f64>,
+            "sphere",
+            total_probability(SphereDomain::Sphere, |_| sphere),
         ),
-        (SphereDomain::Hemisphere, Box::new(cosine_pdf)),
+        (
+            "hemisphere",
+            total_probability(SphereDomain::Hemisphere, |_| hemisphere),
+        ),
+        (
+            "cosine",
+            total_probability(SphereDomain::Hemisphere, cosine_pdf),
+        ),
     ] {
-        let mut hist = DirectionHistogram::new(domain, N_COS_THETA, N_PHI);
-        hist.add([0.0, 0.0, 1.0]);
-        let sum: f64 = hist.expected_counts(pdf).iter().sum();
-        assert!((sum - 1.0).abs() < 1e-6, "{domain:?}: {sum}");
+        assert!((total - 1.0).abs() < 1e-6, "{name}: {total}");
     }
 }
 

@@ -172,7 +172,7 @@ pub fn chi2_test(observed: &[u64], expected: &[f64], alpha: f64, num_tests: usiz
         .sum();
     result.dof = cells.len() - 1;
     result.p_value = chi2_p_value(result.statistic, result.dof);
-    if !(result.p_value >= significance) {
+    if result.p_value.is_nan() || result.p_value < significance {
         let mut msg = format!(
             "chi-square test rejected the pdf: statistic {:.3} with {} degrees of freedom has \
              p-value {:.3e} < significance {:.3e} (alpha {alpha} over {num_tests} tests)",
@@ -223,7 +223,7 @@ pub fn ln_gamma(x: f64) -> f64 {
         9.984_369_578_019_572e-6,
         1.505_632_735_149_311_6e-7,
     ];
-    if !(x > 0.0) {
+    if x.is_nan() || x <= 0.0 {
         return f64::NAN;
     }
     if x < 0.5 {

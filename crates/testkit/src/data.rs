@@ -45,7 +45,7 @@ fn data_dir_from(env: Option<std::ffi::OsString>) -> PathBuf {
 
 /// The path of `rel` (for example `"meshes/stanford-bunny.obj"`) inside the shared data
 /// folder ([`shared_data_dir`]) when it exists. Otherwise prints one line to stderr, such as
-/// `skipping: /work/shared/data/meshes/stanford-bunny.obj not found (set LUXEL_SHARED_DATA)`,
+/// `skipping: <root>/../shared/data/meshes/stanford-bunny.obj not found (set LUXEL_SHARED_DATA ...)`,
 /// and returns `None`, so that a test can skip with
 /// `let Some(path) = shared_data("meshes/x.obj") else { return };`.
 #[must_use]

@@ -220,7 +220,7 @@ impl SphereDomain {
 #[must_use]
 pub fn cos_theta_phi(d: [f64; 3]) -> (f64, f64) {
     let len = (d[0] * d[0] + d[1] * d[1] + d[2] * d[2]).sqrt();
-    if !(len > 0.0) {
+    if len.is_nan() || len == 0.0 {
         return (f64::NAN, f64::NAN);
     }
     let cos_theta = (d[2] / len).clamp(-1.0, 1.0);
@@ -273,7 +273,7 @@ impl DirectionHistogram {
     /// [`Self::UNIT_TOLERANCE`]) or outside the domain counts as outside.
     pub fn add(&mut self, d: [f64; 3]) {
         let len = (d[0] * d[0] + d[1] * d[1] + d[2] * d[2]).sqrt();
-        if !((len - 1.0).abs() <= Self::UNIT_TOLERANCE) {
+        if len.is_nan() || (len - 1.0).abs() > Self::UNIT_TOLERANCE {
             self.hist.add_outside();
             return;
         }

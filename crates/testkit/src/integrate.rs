@@ -13,7 +13,7 @@
 /// between the first five sample points is not missed.
 const INITIAL_PANELS: u32 = 4;
 /// Maximum recursion depth of each adaptive Simpson panel.
-const MAX_DEPTH: u32 = 16;
+const MAX_DEPTH: u32 = 12;
 
 /// Integral of `f` over `[a, b]` by adaptive Simpson quadrature, to roughly `rel_tol`
 /// relative accuracy (for example `1e-10`). `a > b` gives the negated integral.
