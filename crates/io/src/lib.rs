@@ -1,4 +1,36 @@
-//! luxel's file formats.
+//! luxel's file formats, and the only library crate that touches the file system.
+//!
+//! - Meshes: [`read_mesh`] and [`write_mesh`] pick OBJ or PLY by extension and return a
+//!   [`MeshFile`] (the [`PolyMesh`](luxel_geometry::PolyMesh), its materials, and warnings);
+//!   the format modules [`obj`], [`mtl`] and [`ply`] parse and write bytes in memory.
+//! - Images: [`image`] writes and reads PNG (8-bit sRGB) and EXR (32-bit float, linear).
+//! - Output is atomic ([`write_atomic`]): a temporary file in the target folder, renamed
+//!   when complete, so an error or a kill never leaves a half-written file.
+//!
+//! Parse errors carry their place: [`Location`] is `line:col` for text and a byte offset for
+//! binary data, and [`ReadError`]'s message reads `path:line:col: what was expected, what
+//! was found`. No input bytes make a parser panic (each has a cargo-fuzz target).
+//!
+//! # Example
+//! ```
+//! use luxel_io::{obj, ply};
+//!
+//! let text = b"v 0 0 0\nv 1 0 0\nv 1 1 0\nv 0 1 0\nf 1 2 3 4\n";
+//! let mesh = obj::read_obj(text)?.mesh;
+//! assert_eq!(mesh.face(0), &[0, 1, 2, 3]);
+//!
+//! // Errors say where and what.
+//! let err = obj::read_obj(b"v 0 0 0\nf 1 2\n").unwrap_err();
+//! assert_eq!(err.to_string(), "2:2: a face needs at least 3 vertices, found 2");
+//!
+//! // OBJ to binary PLY and back.
+//! let mut bytes = Vec::new();
+//! ply::write_ply(&mesh, &mut bytes, &ply::PlyWriteOptions::default())?;
+//! assert_eq!(ply::read_ply(&bytes)?.positions, mesh.positions);
+//! # Ok::<(), Box<dyn std::error::Error>>(())
+//! ```
+
+#![warn(missing_docs)]
 pub mod atomic;
 pub mod error;
 pub mod image;
