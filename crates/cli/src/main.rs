@@ -32,6 +32,9 @@ struct Cli {
 enum Command {
     /// Inspect and convert polygon meshes (OBJ, PLY).
     #[command(subcommand)]
+    #[command(
+        after_help = "Examples:\n  luxel mesh info bunny.obj\n  luxel mesh convert bunny.obj bunny.ply"
+    )]
     Mesh(MeshCommand),
 }
 
