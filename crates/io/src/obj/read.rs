@@ -556,7 +556,37 @@ fn shown(tok: &[u8]) -> String {
 
 /// Parses one OBJ index (1-based, or negative = relative to the elements read so far).
 /// `count` is the chunk-local count of the referenced elements.
+#[inline]
 fn index(
+    c: &mut Chunk,
+    tok: &[u8],
+    offset: usize,
+    count: usize,
+    first: bool,
+    target: Target,
+    slot: u32,
+) -> Result<u32, At> {
+    // Fast path: a plain positive index of at most 9 digits (the common case by far).
+    if !tok.is_empty() && tok.len() <= 9 {
+        let mut v: u32 = 0;
+        let mut plain = true;
+        for &b in tok {
+            let d = b.wrapping_sub(b'0');
+            if d > 9 {
+                plain = false;
+                break;
+            }
+            v = v * 10 + u32::from(d);
+        }
+        if plain && v > 0 {
+            return Ok(v - 1);
+        }
+    }
+    index_slow(c, tok, offset, count, first, target, slot)
+}
+
+#[cold]
+fn index_slow(
     c: &mut Chunk,
     tok: &[u8],
     offset: usize,
@@ -600,6 +630,20 @@ fn index(
     Ok(0)
 }
 
+/// Splits a face corner `v`, `v/vt`, `v//vn` or `v/vt/vn` into its parts: `(v, vt, vn)`,
+/// where `vt` is `None` or empty when absent and `vn` is `None` when there is no second slash.
+#[inline]
+fn split_corner(tok: &[u8]) -> (&[u8], Option<&[u8]>, Option<&[u8]>) {
+    let Some(s1) = tok.iter().position(|&b| b == b'/') else {
+        return (tok, None, None);
+    };
+    let rest = &tok[s1 + 1..];
+    match rest.iter().position(|&b| b == b'/') {
+        None => (&tok[..s1], Some(rest), None),
+        Some(s2) => (&tok[..s1], Some(&rest[..s2]), Some(&rest[s2 + 1..])),
+    }
+}
+
 fn parse_face(
     c: &mut Chunk,
     rest: &[u8],
@@ -614,10 +658,7 @@ fn parse_face(
             break;
         }
         let o = off(tok);
-        let mut parts = tok.splitn(3, |&b| b == b'/');
-        let v = parts.next().unwrap_or_default();
-        let t = parts.next();
-        let n = parts.next();
+        let (v, t, n) = split_corner(tok);
         let slot = to_u32(c.corner_positions.len());
         let vi = index(
             c,
