@@ -409,62 +409,17 @@ fn parse_statement(
         }
         b"f" | b"fo" => parse_face(c, rest, first, &off)?,
         b"l" => {
-            let mut r = rest;
-            let start = c.line_vertices.len();
-            loop {
-                let (tok, after) = split_token(r);
-                if tok.is_empty() || tok[0] == b'#' {
-                    break;
-                }
-                let v_part = tok.split(|&b| b == b'/').next().unwrap_or(tok);
-                let slot = to_u32(c.line_vertices.len());
-                let v = index(
-                    c,
-                    v_part,
-                    off(tok),
-                    c.positions.len(),
-                    first,
-                    Target::LineVertex,
-                    slot,
-                )?;
-                c.line_vertices.push(v);
-                r = after;
-            }
-            if c.line_vertices.len() - start < 2 {
+            let n = parse_vertex_list(c, rest, first, off, Target::LineVertex)?;
+            if n < 2 {
                 return Err(at(
                     off(rest),
-                    format!(
-                        "a line needs at least 2 vertices, found {}",
-                        c.line_vertices.len() - start
-                    ),
+                    format!("a line needs at least 2 vertices, found {n}"),
                 ));
             }
             c.line_starts.push(to_u32(c.line_vertices.len()));
         }
         b"p" => {
-            let mut r = rest;
-            let mut n = 0;
-            loop {
-                let (tok, after) = split_token(r);
-                if tok.is_empty() || tok[0] == b'#' {
-                    break;
-                }
-                let v_part = tok.split(|&b| b == b'/').next().unwrap_or(tok);
-                let slot = to_u32(c.points.len());
-                let v = index(
-                    c,
-                    v_part,
-                    off(tok),
-                    c.positions.len(),
-                    first,
-                    Target::Point,
-                    slot,
-                )?;
-                c.points.push(v);
-                n += 1;
-                r = after;
-            }
-            if n == 0 {
+            if parse_vertex_list(c, rest, first, off, Target::Point)? == 0 {
                 return Err(at(
                     off(rest),
                     "expected at least one vertex after 'p', found nothing".into(),
@@ -515,6 +470,45 @@ fn pad_from<T: Copy>(v: &mut Vec<T>, from: &mut usize, count: usize, fill: T) {
     let have = *from + v.len();
     if have < count {
         v.resize(v.len() + (count - have), fill);
+    }
+}
+
+/// Parses the vertex indices of an `l` or `p` statement (`v` or `v/vt`; the uv is dropped)
+/// into the line-vertex or point list; returns how many there were.
+fn parse_vertex_list(
+    c: &mut Chunk,
+    rest: &[u8],
+    first: bool,
+    off: impl Fn(&[u8]) -> usize,
+    target: Target,
+) -> Result<usize, At> {
+    let mut r = rest;
+    let mut n = 0;
+    loop {
+        let (tok, after) = split_token(r);
+        if tok.is_empty() || tok[0] == b'#' {
+            return Ok(n);
+        }
+        let (v_part, _, _) = split_corner(tok);
+        let list_len = match target {
+            Target::Point => c.points.len(),
+            _ => c.line_vertices.len(),
+        };
+        let v = index(
+            c,
+            v_part,
+            off(tok),
+            c.positions.len(),
+            first,
+            target,
+            to_u32(list_len),
+        )?;
+        match target {
+            Target::Point => c.points.push(v),
+            _ => c.line_vertices.push(v),
+        }
+        n += 1;
+        r = after;
     }
 }
 
