@@ -3,7 +3,7 @@
 /// True for the bytes that separate tokens inside a line.
 #[inline]
 pub(crate) fn is_ws(b: u8) -> bool {
-    matches!(b, b' ' | b'\t' | b'\r' | b'\x0b' | b'\x0c')
+    WS[b as usize]
 }
 
 /// Strips leading and trailing whitespace.
@@ -54,49 +54,86 @@ pub(crate) fn parse_f32(tok: &[u8]) -> Option<f32> {
     parse_f32_fast(tok).or_else(|| core::str::from_utf8(tok).ok()?.parse::<f32>().ok())
 }
 
+/// Whitespace lookup: `is_ws` as a table, for the inner loops.
+const WS: [bool; 256] = {
+    let mut t = [false; 256];
+    t[b' ' as usize] = true;
+    t[b'\t' as usize] = true;
+    t[b'\r' as usize] = true;
+    t[0x0b] = true;
+    t[0x0c] = true;
+    t
+};
+
+/// [`parse_f32`]'s fast path without the fallback: `None` means "ask the standard parser".
+#[inline]
+fn parse_f32_fast(tok: &[u8]) -> Option<f32> {
+    match scan_f32(tok, 0) {
+        Some((v, end)) if end == tok.len() => Some(v),
+        _ => None,
+    }
+}
+
+/// Parses a number of the usual shapes (see [`parse_f32`]) that starts at `s[start]` and ends
+/// at whitespace or the end of `s`: returns the value and the index where it ends. `None`
+/// when the token is anything else (an unusual form, garbage, or a value the fast path cannot
+/// round correctly); the caller then finds the token's end and uses [`parse_f32`].
 #[inline]
 #[allow(clippy::cast_precision_loss, clippy::cast_possible_truncation)]
-fn parse_f32_fast(tok: &[u8]) -> Option<f32> {
-    let (neg, mut rest) = match tok.first() {
-        Some(b'-') => (true, &tok[1..]),
-        Some(b'+') => (false, &tok[1..]),
-        _ => (false, tok),
+pub(crate) fn scan_f32(s: &[u8], start: usize) -> Option<(f32, usize)> {
+    let mut i = start;
+    let neg = match s.get(i) {
+        Some(b'-') => {
+            i += 1;
+            true
+        }
+        Some(b'+') => {
+            i += 1;
+            false
+        }
+        _ => false,
     };
     let mut mantissa: u64 = 0;
     let mut sig = 0u32;
     let mut exp10: i64 = 0;
     let mut any = false;
     let mut seen_dot = false;
-    while let Some((&b, r)) = rest.split_first() {
-        match b {
-            b'0'..=b'9' => {
-                any = true;
-                if mantissa != 0 || b != b'0' {
-                    sig += 1;
-                    if sig > 15 {
-                        return None;
-                    }
-                    mantissa = mantissa * 10 + u64::from(b - b'0');
-                }
-                if seen_dot {
-                    exp10 -= 1;
-                }
-            }
-            b'.' if !seen_dot => seen_dot = true,
-            b'e' | b'E' if any => {
-                let e = parse_i64(r)?;
-                if e.abs() > 400 {
+    while i < s.len() {
+        let b = s[i];
+        let d = b.wrapping_sub(b'0');
+        if d <= 9 {
+            any = true;
+            if mantissa != 0 || d != 0 {
+                sig += 1;
+                if sig > 15 {
                     return None;
                 }
-                exp10 += e;
-                rest = &[];
-                break;
+                mantissa = mantissa * 10 + u64::from(d);
             }
-            _ => return None,
+            exp10 -= i64::from(seen_dot);
+        } else if b == b'.' && !seen_dot {
+            seen_dot = true;
+        } else if (b == b'e' || b == b'E') && any {
+            let e_start = i + 1;
+            let mut j = e_start;
+            while j < s.len() && !WS[s[j] as usize] {
+                j += 1;
+            }
+            let e = parse_i64(&s[e_start..j])?;
+            if e.abs() > 400 {
+                return None;
+            }
+            exp10 += e;
+            i = j;
+            break;
+        } else if WS[b as usize] {
+            break;
+        } else {
+            return None;
         }
-        rest = r;
+        i += 1;
     }
-    if !any || !rest.is_empty() {
+    if !any {
         return None;
     }
     let v = if mantissa == 0 {
@@ -128,7 +165,7 @@ fn parse_f32_fast(tok: &[u8]) -> Option<f32> {
     } else {
         return None;
     };
-    Some(if neg { -v } else { v })
+    Some((if neg { -v } else { v }, i))
 }
 
 /// Parses a decimal integer with an optional sign. `None` on overflow or garbage.

@@ -7,7 +7,7 @@
 
 use super::{ObjError, ObjWarning};
 use crate::error::Location;
-use crate::text::{parse_f32, parse_i64, split_token, trim_ws};
+use crate::text::{is_ws, parse_f32, parse_i64, scan_f32, split_token, trim_ws};
 use luxel_geometry::{to_u32, FaceRange, PolyMesh, NO_INDEX};
 use luxel_math::{Normal3, Point2, Point3, Rgb};
 use rayon::prelude::*;
@@ -307,29 +307,22 @@ fn parse_statement(
     match keyword {
         b"v" => {
             let mut vals = [0f32; 7];
-            let mut n = 0;
-            let mut r = rest;
-            loop {
-                let (tok, after) = split_token(r);
-                if tok.is_empty() || tok[0] == b'#' {
-                    break;
-                }
-                if n == 7 {
-                    return Err(at(off(tok), "a 'v' statement has at most 7 numbers (x y z [w] or x y z r g b [a]), found more".into()));
-                }
-                vals[n] = number(tok, off(tok))?;
-                n += 1;
-                r = after;
+            let (n, end, more) = parse_numbers(rest, &off, &mut vals)?;
+            if more {
+                return Err(at(
+                    off(&rest[end..]),
+                    "a 'v' statement has at most 7 numbers (x y z [w] or x y z r g b [a]), found more".into(),
+                ));
             }
             if n < 3 {
                 return Err(at(
-                    off(r),
+                    off(&rest[end..]),
                     format!("expected 3 coordinates after 'v', found {n}"),
                 ));
             }
             if n == 5 {
                 return Err(at(
-                    off(r),
+                    off(&rest[end..]),
                     "expected x y z [w] or x y z r g b [a] after 'v', found 5 numbers".into(),
                 ));
             }
@@ -359,26 +352,16 @@ fn parse_statement(
         }
         b"vt" => {
             let mut vals = [0f32; 3];
-            let mut n = 0;
-            let mut r = rest;
-            loop {
-                let (tok, after) = split_token(r);
-                if tok.is_empty() || tok[0] == b'#' {
-                    break;
-                }
-                if n == 3 {
-                    return Err(at(
-                        off(tok),
-                        "a 'vt' statement has at most 3 numbers (u v w), found more".into(),
-                    ));
-                }
-                vals[n] = number(tok, off(tok))?;
-                n += 1;
-                r = after;
+            let (n, end, more) = parse_numbers(rest, &off, &mut vals)?;
+            if more {
+                return Err(at(
+                    off(&rest[end..]),
+                    "a 'vt' statement has at most 3 numbers (u v w), found more".into(),
+                ));
             }
             if n == 0 {
                 return Err(at(
-                    off(r),
+                    off(&rest[end..]),
                     "expected a texture coordinate after 'vt', found nothing".into(),
                 ));
             }
@@ -386,23 +369,16 @@ fn parse_statement(
         }
         b"vn" => {
             let mut vals = [0f32; 3];
-            let mut r = rest;
-            for (i, v) in vals.iter_mut().enumerate() {
-                let (tok, after) = split_token(r);
-                if tok.is_empty() || tok[0] == b'#' {
-                    return Err(at(
-                        off(r),
-                        format!("expected 3 normal components after 'vn', found {i}"),
-                    ));
-                }
-                *v = number(tok, off(tok))?;
-                r = after;
-            }
-            let (tok, _) = split_token(r);
-            if !tok.is_empty() && tok[0] != b'#' {
+            let (n, end, more) = parse_numbers(rest, &off, &mut vals)?;
+            if more || n < 3 {
+                let found = if more {
+                    "more".to_string()
+                } else {
+                    n.to_string()
+                };
                 return Err(at(
-                    off(tok),
-                    "expected 3 normal components after 'vn', found more".into(),
+                    off(&rest[end..]),
+                    format!("expected 3 normal components after 'vn', found {found}"),
                 ));
             }
             c.normals.push(Normal3::new(vals[0], vals[1], vals[2]));
@@ -457,6 +433,44 @@ fn parse_statement(
         }
     }
     Ok(())
+}
+
+/// Reads up to `vals.len()` numbers from `rest` (stopping at the end or a `#`): returns how
+/// many were read, the index where reading stopped, and whether another token follows there
+/// (one more than `vals` can hold).
+#[inline]
+fn parse_numbers(
+    rest: &[u8],
+    off: &dyn Fn(&[u8]) -> usize,
+    vals: &mut [f32],
+) -> Result<(usize, usize, bool), At> {
+    let mut i = 0;
+    let mut n = 0;
+    loop {
+        while i < rest.len() && is_ws(rest[i]) {
+            i += 1;
+        }
+        if i == rest.len() || rest[i] == b'#' {
+            return Ok((n, i, false));
+        }
+        if n == vals.len() {
+            return Ok((n, i, true));
+        }
+        let (v, end) = match scan_f32(rest, i) {
+            Some(fast) => fast,
+            None => {
+                let end = rest[i..]
+                    .iter()
+                    .position(|&b| is_ws(b))
+                    .map_or(rest.len(), |p| i + p);
+                let tok = &rest[i..end];
+                (number(tok, off(tok))?, end)
+            }
+        };
+        vals[n] = v;
+        n += 1;
+        i = end;
+    }
 }
 
 /// Makes `v` cover elements `from..count` once it starts being used, filling with `fill`.
@@ -638,6 +652,46 @@ fn split_corner(tok: &[u8]) -> (&[u8], Option<&[u8]>, Option<&[u8]>) {
     }
 }
 
+/// Reads a positive decimal of 1 to 9 digits at `s[i..]`: `(value, end)`.
+#[inline]
+fn scan_index(s: &[u8], mut i: usize) -> Option<(u32, usize)> {
+    let start = i;
+    let mut v: u32 = 0;
+    while i < s.len() && i - start < 9 {
+        let d = s[i].wrapping_sub(b'0');
+        if d > 9 {
+            break;
+        }
+        v = v * 10 + u32::from(d);
+        i += 1;
+    }
+    (v > 0).then(|| (v - 1, i))
+}
+
+/// The fast path of a face corner at `s[i..]`: `v`, `v/vt`, `v//vn` or `v/vt/vn` with
+/// positive indices, ending at whitespace or the end of the line. Returns the 0-based indices
+/// and the end of the corner, or `None` to take the general path.
+#[inline]
+fn fast_corner(s: &[u8], i: usize) -> Option<(u32, Option<u32>, Option<u32>, usize)> {
+    let (v, mut j) = scan_index(s, i)?;
+    let mut t = None;
+    let mut n = None;
+    if s.get(j) == Some(&b'/') {
+        j += 1;
+        if s.get(j) != Some(&b'/') {
+            let (tv, e) = scan_index(s, j)?;
+            t = Some(tv);
+            j = e;
+        }
+        if s.get(j) == Some(&b'/') {
+            let (nv, e) = scan_index(s, j + 1)?;
+            n = Some(nv);
+            j = e;
+        }
+    }
+    (j == s.len() || is_ws(s[j])).then_some((v, t, n, j))
+}
+
 fn parse_face(
     c: &mut Chunk,
     rest: &[u8],
@@ -645,71 +699,83 @@ fn parse_face(
     off: &dyn Fn(&[u8]) -> usize,
 ) -> Result<(), At> {
     let start = c.corner_positions.len();
-    let mut r = rest;
+    let mut i = 0;
     loop {
-        let (tok, after) = split_token(r);
-        if tok.is_empty() || tok[0] == b'#' {
+        while i < rest.len() && is_ws(rest[i]) {
+            i += 1;
+        }
+        if i == rest.len() || rest[i] == b'#' {
             break;
         }
-        let o = off(tok);
-        let (v, t, n) = split_corner(tok);
         let slot = to_u32(c.corner_positions.len());
-        let vi = index(
-            c,
-            v,
-            o,
-            c.positions.len(),
-            first,
-            Target::CornerPosition,
-            slot,
-        )?;
-        c.corner_positions.push(vi);
-        if let Some(t) = t.filter(|t| !t.is_empty()) {
-            let ti = index(c, t, o, c.uvs.len(), first, Target::CornerUv, slot)?;
-            pad_from(
-                &mut c.corner_uvs,
-                &mut c.corner_uvs_from,
-                slot as usize,
-                NO_INDEX,
-            );
-            c.corner_uvs.push(ti);
-        } else if !c.corner_uvs.is_empty() || c.corner_uvs_from > 0 {
-            pad_from(
-                &mut c.corner_uvs,
-                &mut c.corner_uvs_from,
-                slot as usize,
-                NO_INDEX,
-            );
-            c.corner_uvs.push(NO_INDEX);
-        }
-        if let Some(n) = n {
-            if n.is_empty() {
-                return Err(at(
+        // One pass over the usual forms with positive indices; anything else (relative
+        // indices, errors) takes the general path below.
+        let (vi, ti, ni, end) = if let Some(fast) = fast_corner(rest, i) {
+            fast
+        } else {
+            let tok_end = rest[i..]
+                .iter()
+                .position(|&b| is_ws(b))
+                .map_or(rest.len(), |p| i + p);
+            let tok = &rest[i..tok_end];
+            let o = off(tok);
+            let (v, t, n) = split_corner(tok);
+            let vi = index(
+                c,
+                v,
+                o,
+                c.positions.len(),
+                first,
+                Target::CornerPosition,
+                slot,
+            )?;
+            let ti = match t.filter(|t| !t.is_empty()) {
+                Some(t) => Some(index(c, t, o, c.uvs.len(), first, Target::CornerUv, slot)?),
+                None => None,
+            };
+            let ni = match n {
+                Some([]) => {
+                    return Err(at(
+                        o,
+                        format!(
+                            "expected a normal index after the second '/' in '{}'",
+                            shown(tok)
+                        ),
+                    ));
+                }
+                Some(n) => Some(index(
+                    c,
+                    n,
                     o,
-                    format!(
-                        "expected a normal index after the second '/' in '{}'",
-                        shown(tok)
-                    ),
-                ));
-            }
-            let ni = index(c, n, o, c.normals.len(), first, Target::CornerNormal, slot)?;
+                    c.normals.len(),
+                    first,
+                    Target::CornerNormal,
+                    slot,
+                )?),
+                None => None,
+            };
+            (vi, ti, ni, tok_end)
+        };
+        i = end;
+        c.corner_positions.push(vi);
+        if ti.is_some() || !c.corner_uvs.is_empty() || c.corner_uvs_from > 0 {
             pad_from(
-                &mut c.corner_normals,
-                &mut c.corner_normals_from,
+                &mut c.corner_uvs,
+                &mut c.corner_uvs_from,
                 slot as usize,
                 NO_INDEX,
             );
-            c.corner_normals.push(ni);
-        } else if !c.corner_normals.is_empty() || c.corner_normals_from > 0 {
-            pad_from(
-                &mut c.corner_normals,
-                &mut c.corner_normals_from,
-                slot as usize,
-                NO_INDEX,
-            );
-            c.corner_normals.push(NO_INDEX);
+            c.corner_uvs.push(ti.unwrap_or(NO_INDEX));
         }
-        r = after;
+        if ni.is_some() || !c.corner_normals.is_empty() || c.corner_normals_from > 0 {
+            pad_from(
+                &mut c.corner_normals,
+                &mut c.corner_normals_from,
+                slot as usize,
+                NO_INDEX,
+            );
+            c.corner_normals.push(ni.unwrap_or(NO_INDEX));
+        }
     }
     let corners = c.corner_positions.len() - start;
     if corners < 3 {
