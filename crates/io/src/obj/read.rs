@@ -814,7 +814,6 @@ fn merge(
     if chunks.len() == 1 {
         // The first chunk resolved everything itself: its vectors become the mesh's.
         let c = &mut chunks[0];
-        let (cv, cc) = (c.positions.len(), c.corner_positions.len());
         mesh.positions = core::mem::take(&mut c.positions);
         mesh.uvs = core::mem::take(&mut c.uvs);
         mesh.normals = core::mem::take(&mut c.normals);
@@ -823,42 +822,6 @@ fn merge(
         mesh.line_starts = core::mem::take(&mut c.line_starts);
         mesh.line_vertices = core::mem::take(&mut c.line_vertices);
         mesh.points = core::mem::take(&mut c.points);
-        if any_w {
-            fill_attr(&mut mesh.weights, 0, &c.weights, c.weights_from, cv, 1.0);
-        }
-        if any_col {
-            fill_attr(
-                &mut mesh.colors,
-                0,
-                &c.colors,
-                c.colors_from,
-                cv,
-                Rgb::WHITE,
-            );
-        }
-        if any_a {
-            fill_attr(&mut mesh.alphas, 0, &c.alphas, c.alphas_from, cv, 1.0);
-        }
-        if any_cuv {
-            fill_attr(
-                &mut mesh.corner_uvs,
-                0,
-                &c.corner_uvs,
-                c.corner_uvs_from,
-                cc,
-                NO_INDEX,
-            );
-        }
-        if any_cn {
-            fill_attr(
-                &mut mesh.corner_normals,
-                0,
-                &c.corner_normals,
-                c.corner_normals_from,
-                cc,
-                NO_INDEX,
-            );
-        }
     } else {
         let total = |f: &dyn Fn(&Chunk) -> usize| chunks.iter().map(f).sum::<usize>();
         mesh.positions.reserve_exact(total(&|c| c.positions.len()));
@@ -888,8 +851,13 @@ fn merge(
         } else {
             (0, 0, 0, 0, 0, 0, 0)
         };
+        // Element counts of this chunk (for a single chunk, already moved into the mesh).
+        let (cv, cc) = if multi {
+            (c.positions.len(), c.corner_positions.len())
+        } else {
+            (mesh.positions.len(), mesh.corner_positions.len())
+        };
         if multi {
-            let (cv, cc) = (c.positions.len(), c.corner_positions.len());
             mesh.positions.extend_from_slice(&c.positions);
             mesh.uvs.extend_from_slice(&c.uvs);
             mesh.normals.extend_from_slice(&c.normals);
@@ -902,42 +870,44 @@ fn merge(
             mesh.line_starts
                 .extend(c.line_starts[1..].iter().map(|&s| s + olvu));
             mesh.points.extend_from_slice(&c.points);
-            if any_w {
-                fill_attr(&mut mesh.weights, ov, &c.weights, c.weights_from, cv, 1.0);
-            }
-            if any_col {
-                fill_attr(
-                    &mut mesh.colors,
-                    ov,
-                    &c.colors,
-                    c.colors_from,
-                    cv,
-                    Rgb::WHITE,
-                );
-            }
-            if any_a {
-                fill_attr(&mut mesh.alphas, ov, &c.alphas, c.alphas_from, cv, 1.0);
-            }
-            if any_cuv {
-                fill_attr(
-                    &mut mesh.corner_uvs,
-                    oc,
-                    &c.corner_uvs,
-                    c.corner_uvs_from,
-                    cc,
-                    NO_INDEX,
-                );
-            }
-            if any_cn {
-                fill_attr(
-                    &mut mesh.corner_normals,
-                    oc,
-                    &c.corner_normals,
-                    c.corner_normals_from,
-                    cc,
-                    NO_INDEX,
-                );
-            }
+        }
+        // Optional attributes: the default where this chunk (or its start) had none.
+        if any_w {
+            fill_attr(&mut mesh.weights, ov, &c.weights, c.weights_from, cv, 1.0);
+        }
+        if any_col {
+            fill_attr(
+                &mut mesh.colors,
+                ov,
+                &c.colors,
+                c.colors_from,
+                cv,
+                Rgb::WHITE,
+            );
+        }
+        if any_a {
+            fill_attr(&mut mesh.alphas, ov, &c.alphas, c.alphas_from, cv, 1.0);
+        }
+        if any_cuv {
+            fill_attr(
+                &mut mesh.corner_uvs,
+                oc,
+                &c.corner_uvs,
+                c.corner_uvs_from,
+                cc,
+                NO_INDEX,
+            );
+        }
+        if any_cn {
+            let from = c.corner_normals_from;
+            fill_attr(
+                &mut mesh.corner_normals,
+                oc,
+                &c.corner_normals,
+                from,
+                cc,
+                NO_INDEX,
+            );
         }
         // Deferred relative indices: now the counts of the earlier chunks are known.
         for fx in &c.fixups {
