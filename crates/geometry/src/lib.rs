@@ -13,6 +13,7 @@
 //! - [`normals`]: area- and angle-weighted vertex normals.
 //! - [`triangulate`](mod@triangulate): ear clipping, right for concave polygons.
 //! - [`weld`](mod@weld): merging vertices closer than a distance.
+//! - [`shapes`]: small meshes with known answers ([`shapes::unit_cube`]).
 //! - [`unify`]: one index per vertex for all attributes (as PLY and GPUs need).
 //!
 //! Geometry processing computes in `f64`; meshes store `f32`.
@@ -52,6 +53,7 @@ pub mod halfedge;
 pub mod measure;
 pub mod mesh;
 pub mod normals;
+pub mod shapes;
 pub mod topology;
 pub mod triangulate;
 pub mod unify;

@@ -188,27 +188,14 @@ mod tests {
     use super::*;
 
     fn cube(inside_out: bool) -> PolyMesh {
-        let p = (0..8)
-            .map(|i| {
-                Point3::new(
-                    f32::from(u8::from(i & 1 != 0)),
-                    f32::from(u8::from(i & 2 != 0)),
-                    f32::from(u8::from(i & 4 != 0)),
-                )
-            })
-            .collect();
-        let mut faces: Vec<[u32; 4]> = vec![
-            [0, 2, 3, 1],
-            [4, 5, 7, 6],
-            [0, 1, 5, 4],
-            [2, 6, 7, 3],
-            [0, 4, 6, 2],
-            [1, 3, 7, 5],
-        ];
+        let mut m = crate::shapes::unit_cube();
         if inside_out {
-            faces.iter_mut().for_each(|f| f.reverse());
+            for f in 0..m.num_faces() {
+                let corners = m.face_corners(f);
+                m.corner_positions[corners].reverse();
+            }
         }
-        PolyMesh::from_polygons(p, &faces).unwrap()
+        m
     }
 
     #[test]

@@ -129,27 +129,6 @@ fn unit_or_zero(v: Vector3d) -> Normal3 {
 mod tests {
     use super::*;
 
-    fn cube_quads() -> PolyMesh {
-        let p = (0..8)
-            .map(|i| {
-                Point3::new(
-                    f32::from(u8::from(i & 1 != 0)),
-                    f32::from(u8::from(i & 2 != 0)),
-                    f32::from(u8::from(i & 4 != 0)),
-                )
-            })
-            .collect();
-        let faces: [[u32; 4]; 6] = [
-            [0, 2, 3, 1],
-            [4, 5, 7, 6],
-            [0, 1, 5, 4],
-            [2, 6, 7, 3],
-            [0, 4, 6, 2],
-            [1, 3, 7, 5],
-        ];
-        PolyMesh::from_polygons(p, &faces).unwrap()
-    }
-
     fn assert_cube_corners(m: &PolyMesh, normals: &[Normal3]) {
         let s = 1.0 / 3f32.sqrt();
         for (p, n) in m.positions.iter().zip(normals) {
@@ -164,7 +143,7 @@ mod tests {
 
     #[test]
     fn cube_corners_point_along_diagonals() {
-        let m = cube_quads();
+        let m = crate::shapes::unit_cube();
         for w in [NormalWeighting::Area, NormalWeighting::Angle] {
             assert_cube_corners(&m, &vertex_normals(&m, w));
         }

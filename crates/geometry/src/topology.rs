@@ -998,30 +998,9 @@ mod tests {
         PolyMesh::from_polygons(p, faces).unwrap()
     }
 
-    fn cube() -> PolyMesh {
-        let p = (0..8)
-            .map(|i| {
-                Point3::new(
-                    f32::from(u8::from(i & 1 != 0)),
-                    f32::from(u8::from(i & 2 != 0)),
-                    f32::from(u8::from(i & 4 != 0)),
-                )
-            })
-            .collect();
-        let faces: [[u32; 4]; 6] = [
-            [0, 2, 3, 1],
-            [4, 5, 7, 6],
-            [0, 1, 5, 4],
-            [2, 6, 7, 3],
-            [0, 4, 6, 2],
-            [1, 3, 7, 5],
-        ];
-        PolyMesh::from_polygons(p, &faces).unwrap()
-    }
-
     #[test]
     fn cube_is_a_watertight_sphere() {
-        let r = analyze(&cube());
+        let r = analyze(&crate::shapes::unit_cube());
         assert_eq!(r.num_edges, 12);
         assert_eq!(r.euler_characteristic, 2);
         assert_eq!(r.genus, Some(0));

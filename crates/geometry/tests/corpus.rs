@@ -517,30 +517,9 @@ fn teapot_seams_weld() {
 // ---------------------------------------------------------------------------------------------
 // Analytic meshes.
 
-fn unit_cube() -> PolyMesh {
-    let p = (0..8)
-        .map(|i| {
-            Point3::new(
-                f32::from(u8::from(i & 1 != 0)),
-                f32::from(u8::from(i & 2 != 0)),
-                f32::from(u8::from(i & 4 != 0)),
-            )
-        })
-        .collect();
-    let faces: [[u32; 4]; 6] = [
-        [0, 2, 3, 1],
-        [4, 5, 7, 6],
-        [0, 1, 5, 4],
-        [2, 6, 7, 3],
-        [0, 4, 6, 2],
-        [1, 3, 7, 5],
-    ];
-    PolyMesh::from_polygons(p, &faces).unwrap()
-}
-
 #[test]
 fn cube_area_volume_and_inside_out() {
-    let m = unit_cube();
+    let m = luxel_geometry::shapes::unit_cube();
     let r = analyze(&m);
     assert!((r.area - 6.0).abs() < 1e-12);
     assert!((r.signed_volume - 1.0).abs() < 1e-12);

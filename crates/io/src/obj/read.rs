@@ -331,21 +331,21 @@ fn parse_statement(
             if n == 4 {
                 pad_from(&mut c.weights, &mut c.weights_from, count - 1, 1.0);
                 c.weights.push(vals[3]);
-            } else if !c.weights.is_empty() || c.weights_from > 0 {
+            } else if started(&c.weights, c.weights_from) {
                 pad_from(&mut c.weights, &mut c.weights_from, count - 1, 1.0);
                 c.weights.push(1.0);
             }
             if n >= 6 {
                 pad_from(&mut c.colors, &mut c.colors_from, count - 1, Rgb::WHITE);
                 c.colors.push(Rgb::new(vals[3], vals[4], vals[5]));
-            } else if !c.colors.is_empty() || c.colors_from > 0 {
+            } else if started(&c.colors, c.colors_from) {
                 pad_from(&mut c.colors, &mut c.colors_from, count - 1, Rgb::WHITE);
                 c.colors.push(Rgb::WHITE);
             }
             if n == 7 {
                 pad_from(&mut c.alphas, &mut c.alphas_from, count - 1, 1.0);
                 c.alphas.push(vals[6]);
-            } else if !c.alphas.is_empty() || c.alphas_from > 0 {
+            } else if started(&c.alphas, c.alphas_from) {
                 pad_from(&mut c.alphas, &mut c.alphas_from, count - 1, 1.0);
                 c.alphas.push(1.0);
             }
@@ -473,11 +473,17 @@ fn parse_numbers(
     }
 }
 
+/// True once an optional attribute has appeared in a chunk (its values, or where they start).
+#[inline]
+fn started<T>(vals: &[T], from: usize) -> bool {
+    !vals.is_empty() || from > 0
+}
+
 /// Makes `v` cover elements `from..count` once it starts being used, filling with `fill`.
 /// `from` remembers where in the chunk this attribute started (entries before that get the
 /// default during the merge).
 fn pad_from<T: Copy>(v: &mut Vec<T>, from: &mut usize, count: usize, fill: T) {
-    if v.is_empty() && *from == 0 {
+    if !started(v, *from) {
         *from = count;
         return;
     }
@@ -758,7 +764,7 @@ fn parse_face(
         };
         i = end;
         c.corner_positions.push(vi);
-        if ti.is_some() || !c.corner_uvs.is_empty() || c.corner_uvs_from > 0 {
+        if ti.is_some() || started(&c.corner_uvs, c.corner_uvs_from) {
             pad_from(
                 &mut c.corner_uvs,
                 &mut c.corner_uvs_from,
@@ -767,7 +773,7 @@ fn parse_face(
             );
             c.corner_uvs.push(ti.unwrap_or(NO_INDEX));
         }
-        if ni.is_some() || !c.corner_normals.is_empty() || c.corner_normals_from > 0 {
+        if ni.is_some() || started(&c.corner_normals, c.corner_normals_from) {
             pad_from(
                 &mut c.corner_normals,
                 &mut c.corner_normals_from,
@@ -795,21 +801,15 @@ fn merge(
     bytes: &[u8],
     mut chunks: Vec<Chunk>,
 ) -> Result<(PolyMesh, Vec<ObjWarning>, usize), ObjError> {
-    let any_w = chunks
-        .iter()
-        .any(|c| !c.weights.is_empty() || c.weights_from > 0);
-    let any_col = chunks
-        .iter()
-        .any(|c| !c.colors.is_empty() || c.colors_from > 0);
-    let any_a = chunks
-        .iter()
-        .any(|c| !c.alphas.is_empty() || c.alphas_from > 0);
+    let any_w = chunks.iter().any(|c| started(&c.weights, c.weights_from));
+    let any_col = chunks.iter().any(|c| started(&c.colors, c.colors_from));
+    let any_a = chunks.iter().any(|c| started(&c.alphas, c.alphas_from));
     let any_cuv = chunks
         .iter()
-        .any(|c| !c.corner_uvs.is_empty() || c.corner_uvs_from > 0);
+        .any(|c| started(&c.corner_uvs, c.corner_uvs_from));
     let any_cn = chunks
         .iter()
-        .any(|c| !c.corner_normals.is_empty() || c.corner_normals_from > 0);
+        .any(|c| started(&c.corner_normals, c.corner_normals_from));
     let mut mesh = PolyMesh::new();
     if chunks.len() == 1 {
         // The first chunk resolved everything itself: its vectors become the mesh's.
