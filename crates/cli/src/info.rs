@@ -52,6 +52,8 @@ struct InfoJson<'a> {
     bbox: Option<Bbox>,
     normals_max_area_angle_deviation_deg: f64,
     lists: Lists<'a>,
+    repeated_vertex_faces: usize,
+    materials_loaded: usize,
     #[serde(skip_serializing_if = "Option::is_none")]
     vertex_normals: Option<VertexNormals>,
 }
@@ -72,6 +74,7 @@ struct Lists<'a> {
     inconsistently_oriented_edges: &'a [[u32; 2]],
     degenerate_faces: &'a [u32],
     duplicate_faces: &'a [u32],
+    repeated_vertex_faces: &'a [u32],
 }
 
 #[derive(Serialize)]
@@ -156,14 +159,14 @@ pub fn write_json(
         max_face_size: f.max_face_size,
         corners: r.num_corners,
         edges: r.num_edges,
-        uvs: m.uvs.len(),
-        normals: m.normals.len(),
-        has_vertex_colors: !m.colors.is_empty(),
+        uvs: m.uvs().values().len(),
+        normals: m.normals().values().len(),
+        has_vertex_colors: m.colors().is_some(),
         lines: m.num_lines(),
-        points: m.points.len(),
-        objects: m.objects.len(),
-        groups: m.groups.len(),
-        materials: m.materials.len(),
+        points: m.points().len(),
+        objects: m.objects().len(),
+        groups: m.groups().len(),
+        materials: m.materials().len(),
         boundary_edges: r.boundary_edges.len(),
         boundary_loops: r.boundary_loops.len(),
         non_manifold_edges: r.non_manifold_edges.len(),
@@ -192,28 +195,61 @@ pub fn write_json(
             inconsistently_oriented_edges: &r.inconsistently_oriented_edges,
             degenerate_faces: &r.degenerate_faces,
             duplicate_faces: &r.duplicate_faces,
+            repeated_vertex_faces: &r.repeated_vertex_faces,
         },
+        repeated_vertex_faces: r.repeated_vertex_faces.len(),
+        materials_loaded: file.materials.len(),
         vertex_normals: with_normals.then(|| VertexNormals {
             area: f.area_normals.iter().map(|n| n.to_array()).collect(),
             angle: f.angle_normals.iter().map(|n| n.to_array()).collect(),
         }),
     };
-    serde_json::to_writer(&mut *out, &doc).map_err(io::Error::other)?;
+    // `From<serde_json::Error> for io::Error` keeps the kind of an I/O error (a closed pipe
+    // stays `BrokenPipe`).
+    serde_json::to_writer(&mut *out, &doc).map_err(io::Error::from)?;
     out.write_all(b"\n")
 }
 
-/// A few items of a list, then "... (N in all)".
-fn sample<T: std::fmt::Debug>(items: &[T]) -> String {
+/// A count, then the first few items with their kind, so that a list is never mistaken for
+/// a count: `0`, `1 (face 7)`, `12 (faces 0, 1, 2, 3, 4, ...)`.
+fn counted<T: std::fmt::Display>(items: &[T], one: &str, many: &str) -> String {
     const SHOWN: usize = 5;
     if items.is_empty() {
-        return "none".into();
+        return "0".into();
     }
-    let head: Vec<String> = items.iter().take(SHOWN).map(|i| format!("{i:?}")).collect();
-    if items.len() > SHOWN {
-        format!("{} (first {SHOWN} of {})", head.join(" "), items.len())
-    } else {
-        head.join(" ")
+    let head: Vec<String> = items.iter().take(SHOWN).map(ToString::to_string).collect();
+    let kind = if items.len() == 1 { one } else { many };
+    let more = if items.len() > SHOWN { ", ..." } else { "" };
+    format!("{} ({kind} {}{more})", items.len(), head.join(", "))
+}
+
+/// The loop count, then the first few loop lengths: `0`, `2 (edges per loop: 4, 6)`.
+fn loops(sizes: &[usize]) -> String {
+    const SHOWN: usize = 5;
+    if sizes.is_empty() {
+        return "0".into();
     }
+    let head: Vec<String> = sizes.iter().take(SHOWN).map(ToString::to_string).collect();
+    let more = if sizes.len() > SHOWN { ", ..." } else { "" };
+    format!(
+        "{} (edges per loop: {}{more})",
+        sizes.len(),
+        head.join(", ")
+    )
+}
+
+/// An edge as `a-b`.
+struct Edge([u32; 2]);
+
+impl std::fmt::Display for Edge {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        write!(f, "{}-{}", self.0[0], self.0[1])
+    }
+}
+
+fn edges(e: &[[u32; 2]]) -> String {
+    let e: Vec<Edge> = e.iter().copied().map(Edge).collect();
+    counted(&e, "edge", "edges")
 }
 
 fn yes_no(b: bool) -> &'static str {
@@ -254,9 +290,9 @@ pub fn write_table(out: &mut dyn Write, name: &str, file: &MeshFile) -> io::Resu
         "attributes",
         format!(
             "{} uvs, {} normals, vertex colours: {}",
-            m.uvs.len(),
-            m.normals.len(),
-            yes_no(!m.colors.is_empty())
+            m.uvs().values().len(),
+            m.normals().values().len(),
+            yes_no(m.colors().is_some())
         ),
     )?;
     row(
@@ -264,40 +300,46 @@ pub fn write_table(out: &mut dyn Write, name: &str, file: &MeshFile) -> io::Resu
         format!(
             "{} lines, {} points, {} objects, {} groups, {} material ranges, {} materials loaded",
             m.num_lines(),
-            m.points.len(),
-            m.objects.len(),
-            m.groups.len(),
-            m.materials.len(),
+            m.points().len(),
+            m.objects().len(),
+            m.groups().len(),
+            m.materials().len(),
             file.materials.len()
         ),
     )?;
-    row("boundary edges", format!("{}", r.boundary_edges.len()))?;
+    row("boundary edges", r.boundary_edges.len().to_string())?;
     let loop_sizes: Vec<usize> = r.boundary_loops.iter().map(Vec::len).collect();
+    row("boundary loops", loops(&loop_sizes))?;
+    row("non-manifold edges", edges(&r.non_manifold_edges))?;
     row(
-        "boundary loops",
-        format!(
-            "{} (edges per loop: {})",
-            r.boundary_loops.len(),
-            sample(&loop_sizes)
-        ),
+        "non-manifold vertices",
+        counted(&r.non_manifold_vertices, "vertex", "vertices"),
     )?;
-    row("non-manifold edges", sample(&r.non_manifold_edges))?;
-    row("non-manifold vertices", sample(&r.non_manifold_vertices))?;
+    row("misoriented edges", edges(&r.inconsistently_oriented_edges))?;
     row(
-        "misoriented edges",
-        sample(&r.inconsistently_oriented_edges),
+        "degenerate faces",
+        counted(&r.degenerate_faces, "face", "faces"),
     )?;
-    row("degenerate faces", sample(&r.degenerate_faces))?;
-    row("duplicate faces", sample(&r.duplicate_faces))?;
-    row("unreferenced vertices", sample(&r.unreferenced_vertices))?;
+    row(
+        "repeated-vertex faces",
+        counted(&r.repeated_vertex_faces, "face", "faces"),
+    )?;
+    row(
+        "duplicate faces",
+        counted(&r.duplicate_faces, "face", "faces"),
+    )?;
+    row(
+        "unreferenced vertices",
+        counted(&r.unreferenced_vertices, "vertex", "vertices"),
+    )?;
     row("components", r.num_components.to_string())?;
     row("euler characteristic", r.euler_characteristic.to_string())?;
     row(
         "genus",
-        r.genus
-            .map_or("undefined (not manifold and oriented)".into(), |g| {
-                g.to_string()
-            }),
+        r.genus.map_or(
+            "undefined (not manifold and oriented, or a face repeats a vertex)".into(),
+            |g| g.to_string(),
+        ),
     )?;
     row(
         "manifold/closed",

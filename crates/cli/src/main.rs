@@ -1,7 +1,9 @@
 //! `luxel`: the command-line tool. This crate is the only one that prints; it parses
 //! arguments with clap, validates them all before doing any work, and maps errors to exit
 //! codes: 0 success, 1 bad input (a file that cannot be read, parsed or written), 2 bad usage.
-//! A closed stdout (`luxel mesh info x.obj | head -1`) ends the program quietly with 0.
+//! A closed stdout (`luxel mesh info x.obj | head -1`) ends the program quietly with 0: every
+//! byte of data goes through [`Stdout`], which notes a closed pipe however the error is
+//! wrapped on its way up.
 
 mod info;
 
@@ -9,10 +11,11 @@ use anyhow::bail;
 use clap::{Args, Parser, Subcommand, ValueEnum};
 use luxel_geometry::PolyMesh;
 use luxel_io::ply::{PlyColorType, PlyFormat, PlyWriteOptions};
-use luxel_io::{MeshFormat, MeshWriteOptions};
+use luxel_io::{MeshFormat, MeshReadOptions, MeshWriteOptions};
 use std::io::{self, Read, Write};
 use std::path::{Path, PathBuf};
 use std::process::ExitCode;
+use std::sync::atomic::{AtomicBool, Ordering};
 
 /// luxel: a computer-graphics toolkit — meshes, ray tracing, rasterization, animation.
 #[derive(Parser, Debug)]
@@ -24,6 +27,10 @@ struct Cli {
     /// Print no warnings, only errors.
     #[arg(short, long, global = true)]
     quiet: bool,
+    /// Let paths inside input files (OBJ `mtllib`) point outside the input's folder: absolute
+    /// paths, `..`, links that lead out. Without it such files are skipped with a warning.
+    #[arg(long, global = true)]
+    allow_outside_paths: bool,
     #[command(subcommand)]
     command: Command,
 }
@@ -42,7 +49,7 @@ enum Command {
 enum MeshCommand {
     /// Print counts, topology, and measures of a mesh.
     #[command(
-        after_help = "Examples:\n  luxel mesh info bunny.obj\n  luxel mesh info --json bunny.ply | jq .genus\n  cat cube.obj | luxel mesh info -"
+        after_help = "Examples:\n  luxel mesh info bunny.obj\n  luxel mesh info --json bunny.ply | jq .genus\n  cat cube.obj | luxel mesh info -\n  luxel mesh info --format obj scan.txt"
     )]
     Info(InfoArgs),
     /// Convert a mesh between OBJ and PLY (chosen by extension).
@@ -62,7 +69,8 @@ struct InfoArgs {
     /// Include the area- and angle-weighted vertex normals in the JSON output.
     #[arg(long, requires = "json")]
     normals: bool,
-    /// Format of standard input (default: detected from the content).
+    /// Read the file as this format, whatever its extension (default: the extension; for
+    /// standard input, detected from the content).
     #[arg(long, value_enum)]
     format: Option<FormatArg>,
 }
@@ -79,10 +87,11 @@ struct ConvertArgs {
     /// Merge vertices closer than EPS (in model units, >= 0) before writing.
     #[arg(long, value_name = "EPS", value_parser = parse_eps)]
     weld: Option<f32>,
-    /// Output format, needed when writing to standard output (default: from the extension).
+    /// Output format, whatever the output's extension; needed for standard output.
     #[arg(long, value_enum)]
     to: Option<FormatArg>,
-    /// Input format, for standard input (default: detected from the content).
+    /// Input format, whatever the input's extension (default: the extension; for standard
+    /// input, detected from the content).
     #[arg(long, value_enum)]
     from: Option<FormatArg>,
     /// PLY encoding.
@@ -143,6 +152,50 @@ fn usage(msg: impl Into<String>) -> anyhow::Error {
     UsageError(msg.into()).into()
 }
 
+/// Set once a write to standard output finds the pipe closed.
+static STDOUT_CLOSED: AtomicBool = AtomicBool::new(false);
+
+/// Standard output, the only way data leaves the program. A write that finds the reader gone
+/// (`BrokenPipe`) is remembered in [`STDOUT_CLOSED`], so that `main` ends quietly with 0 however
+/// the error was wrapped on its way up (serde, a format writer, anyhow); any other error is
+/// given a message that names `<stdout>` in the format of every other error.
+struct Stdout(io::StdoutLock<'static>);
+
+impl Stdout {
+    fn new() -> Self {
+        Self(io::stdout().lock())
+    }
+
+    fn note(e: io::Error) -> io::Error {
+        if e.kind() == io::ErrorKind::BrokenPipe {
+            STDOUT_CLOSED.store(true, Ordering::SeqCst);
+            e
+        } else {
+            io::Error::new(
+                e.kind(),
+                format!(
+                    "<stdout>: cannot write: {}",
+                    luxel_io::describe_io_error(&e)
+                ),
+            )
+        }
+    }
+}
+
+impl Write for Stdout {
+    fn write(&mut self, buf: &[u8]) -> io::Result<usize> {
+        self.0.write(buf).map_err(Self::note)
+    }
+
+    fn write_all(&mut self, buf: &[u8]) -> io::Result<()> {
+        self.0.write_all(buf).map_err(Self::note)
+    }
+
+    fn flush(&mut self) -> io::Result<()> {
+        self.0.flush().map_err(Self::note)
+    }
+}
+
 fn main() -> ExitCode {
     let cli = match Cli::try_parse() {
         Ok(c) => c,
@@ -153,12 +206,14 @@ fn main() -> ExitCode {
             return ExitCode::from(code);
         }
     };
-    match run(&cli) {
+    let result = run(&cli);
+    if STDOUT_CLOSED.load(Ordering::SeqCst) {
+        // The reader has all it wanted (`| head`): not an error.
+        return ExitCode::SUCCESS;
+    }
+    match result {
         Ok(()) => ExitCode::SUCCESS,
         Err(e) => {
-            if is_broken_pipe(&e) {
-                return ExitCode::SUCCESS;
-            }
             let _ = writeln!(io::stderr(), "error: {e}");
             if e.downcast_ref::<UsageError>().is_some() {
                 ExitCode::from(2)
@@ -169,18 +224,16 @@ fn main() -> ExitCode {
     }
 }
 
-fn is_broken_pipe(e: &anyhow::Error) -> bool {
-    e.chain().any(|c| {
-        c.downcast_ref::<io::Error>()
-            .is_some_and(|io| io.kind() == io::ErrorKind::BrokenPipe)
-    })
-}
-
 fn run(cli: &Cli) -> anyhow::Result<()> {
+    let read = |format: Option<FormatArg>| MeshReadOptions {
+        format: format.map(Into::into),
+        allow_outside_paths: cli.allow_outside_paths,
+        ..MeshReadOptions::default()
+    };
     match &cli.command {
         Command::Mesh(MeshCommand::Info(a)) => {
-            let (name, file) = load(&a.file, a.format.map(Into::into), cli.quiet)?;
-            let mut out = io::stdout().lock();
+            let (name, file) = load(&a.file, &read(a.format), cli.quiet)?;
+            let mut out = Stdout::new();
             if a.json {
                 info::write_json(&mut out, &name, &file, a.normals)?;
             } else {
@@ -189,7 +242,7 @@ fn run(cli: &Cli) -> anyhow::Result<()> {
             out.flush()?;
             Ok(())
         }
-        Command::Mesh(MeshCommand::Convert(a)) => convert(a, cli.quiet),
+        Command::Mesh(MeshCommand::Convert(a)) => convert(a, &read(a.from), cli.quiet),
     }
 }
 
@@ -197,40 +250,53 @@ fn is_stdio(p: &Path) -> bool {
     p.as_os_str() == "-"
 }
 
+fn warn(quiet: bool, message: &str) {
+    if !quiet {
+        let _ = writeln!(io::stderr().lock(), "warning: {message}");
+    }
+}
+
 /// Reads a mesh from a path or stdin, printing its warnings to stderr.
 fn load(
     path: &Path,
-    format: Option<MeshFormat>,
+    options: &MeshReadOptions,
     quiet: bool,
 ) -> anyhow::Result<(String, luxel_io::MeshFile)> {
     let (name, file) = if is_stdio(path) {
         let mut bytes = Vec::new();
-        io::stdin()
-            .lock()
-            .read_to_end(&mut bytes)
-            .map_err(|e| anyhow::anyhow!("<stdin>: cannot read: {e}"))?;
-        let format = format.unwrap_or_else(|| MeshFormat::sniff(&bytes));
+        io::stdin().lock().read_to_end(&mut bytes).map_err(|e| {
+            anyhow::anyhow!("<stdin>: cannot read: {}", luxel_io::describe_io_error(&e))
+        })?;
+        let format = options.format.unwrap_or_else(|| MeshFormat::sniff(&bytes));
         let file = luxel_io::parse_mesh(&bytes, format, Path::new("<stdin>"))?;
+        if !file.mesh.material_libs().is_empty() {
+            warn(
+                quiet,
+                "<stdin>: material libraries (mtllib) are not read from standard input: there \
+                 is no folder to find them in",
+            );
+        }
         ("<stdin>".to_string(), file)
     } else {
-        if MeshFormat::from_path(path).is_none() && format.is_none() && !path.is_dir() {
+        if options.format.is_none() && MeshFormat::from_path(path).is_none() && !path.is_dir() {
             bail!(usage(format!(
-                "{}: unknown mesh format: expected a .obj or .ply file",
+                "{}: unknown mesh format: expected a .obj or .ply file (or give the format \
+                 with --format/--from)",
                 path.display()
             )));
         }
-        (path.display().to_string(), luxel_io::read_mesh(path)?)
+        (
+            path.display().to_string(),
+            luxel_io::read_mesh_with(path, options)?,
+        )
     };
-    if !quiet {
-        let mut err = io::stderr().lock();
-        for w in &file.warnings {
-            let _ = writeln!(err, "warning: {w}");
-        }
+    for w in &file.warnings {
+        warn(quiet, w);
     }
     Ok((name, file))
 }
 
-fn convert(a: &ConvertArgs, quiet: bool) -> anyhow::Result<()> {
+fn convert(a: &ConvertArgs, read: &MeshReadOptions, quiet: bool) -> anyhow::Result<()> {
     // Validate everything about the output before reading the input.
     let out_format: MeshFormat = match (a.to, is_stdio(&a.output)) {
         (Some(f), _) => f.into(),
@@ -244,6 +310,11 @@ fn convert(a: &ConvertArgs, quiet: bool) -> anyhow::Result<()> {
             ))
         })?,
     };
+    let out_name = if is_stdio(&a.output) {
+        "<stdout>".to_string()
+    } else {
+        a.output.display().to_string()
+    };
     if !is_stdio(&a.output) {
         let folder = match a.output.parent() {
             Some(p) if !p.as_os_str().is_empty() => p,
@@ -251,22 +322,35 @@ fn convert(a: &ConvertArgs, quiet: bool) -> anyhow::Result<()> {
         };
         if !folder.is_dir() {
             bail!(
-                "{}: cannot write: the folder '{}' does not exist",
-                a.output.display(),
+                "{out_name}: cannot write: the folder '{}' does not exist",
                 folder.display()
             );
         }
         if a.output.is_dir() {
-            bail!("{}: cannot write: it is a folder", a.output.display());
+            bail!("{out_name}: cannot write: it is a folder");
         }
     }
-    let (_, file) = load(&a.input, a.from.map(Into::into), quiet)?;
+    let (_, file) = load(&a.input, read, quiet)?;
     let mut mesh: PolyMesh = file.mesh;
     if let Some(eps) = a.weld {
         mesh = luxel_geometry::weld::weld(&mesh, eps)?;
     }
     if a.triangulate {
-        mesh = luxel_geometry::triangulate::triangulate(&mesh);
+        mesh = luxel_geometry::triangulate::triangulate(&mesh)?;
+    }
+    if out_format == MeshFormat::Obj {
+        luxel_io::obj::check_obj_names(&mesh).map_err(|e| anyhow::anyhow!("{out_name}: {e}"))?;
+    }
+    let lost = luxel_io::unsupported_by(&mesh, out_format);
+    if !lost.is_empty() {
+        warn(
+            quiet,
+            &format!(
+                "{out_name}: {} has no place for {}; they are not written",
+                out_format.name(),
+                lost.join(", ")
+            ),
+        );
     }
     let options = MeshWriteOptions {
         ply: PlyWriteOptions {
@@ -283,7 +367,7 @@ fn convert(a: &ConvertArgs, quiet: bool) -> anyhow::Result<()> {
         },
     };
     if is_stdio(&a.output) {
-        let mut out = io::stdout().lock();
+        let mut out = Stdout::new();
         luxel_io::encode_mesh(&mut out, &mesh, out_format, &options)?;
         out.flush()?;
     } else {

@@ -32,7 +32,7 @@ fn torus(n: usize, m: usize) -> PolyMesh {
 
 fn bench(c: &mut Criterion) {
     let quads = torus(500, 500); // 250k quads
-    let tris = triangulate(&quads); // 500k triangles
+    let tris = triangulate(&quads).unwrap(); // 500k triangles
     let mut g = c.benchmark_group("mesh_ops");
     g.sample_size(10);
     for (name, mesh) in [("torus-250k-quads", &quads), ("torus-500k-tris", &tris)] {
@@ -52,7 +52,7 @@ fn bench(c: &mut Criterion) {
     }
     g.throughput(Throughput::Elements(quads.num_faces() as u64));
     g.bench_function(BenchmarkId::new("triangulate", "torus-250k-quads"), |b| {
-        b.iter(|| black_box(triangulate(&quads)));
+        b.iter(|| black_box(triangulate(&quads).unwrap()));
     });
     g.finish();
 }

@@ -56,16 +56,13 @@
 
 use luxel_math::Point3;
 
-use crate::mesh::{to_u32, MeshError, PolyMesh, TriMesh, NO_INDEX};
-use crate::topology::{entry_corner, face_of_corner, has_repeated_vertex, EdgeTable};
+use crate::connectivity::{entry_corner, face_of_corner, has_repeated_vertex, EdgeTable};
+use crate::mesh::{idx as to_u32, PolyMesh, PolyMeshParts, TriMesh, NO_INDEX};
 
 /// Why a mesh cannot be turned into a [`HalfEdgeMesh`].
 #[derive(Clone, Debug, PartialEq, Eq, thiserror::Error)]
 #[non_exhaustive]
 pub enum HalfEdgeError {
-    /// The mesh's arrays are inconsistent or an index is out of range.
-    #[error("invalid mesh: {0}")]
-    Mesh(#[from] MeshError),
     /// A face uses the same vertex at two corners.
     #[error("face {face} uses vertex {vertex} more than once")]
     RepeatedVertex {
@@ -130,41 +127,31 @@ pub struct HalfEdgeMesh {
 
 impl HalfEdgeMesh {
     /// Builds the half-edge mesh of a polygon mesh (positions and faces; attributes, lines and
-    /// points are not kept).
+    /// points are not kept). Linear time (O(n log n) for faces of unbounded size).
     ///
     /// # Errors
-    /// [`HalfEdgeError::Mesh`] when `mesh` fails [`PolyMesh::validate`]; otherwise the first
-    /// problem found, in this order: a face that repeats a vertex (lowest face), an edge shared
-    /// by more than two faces or used twice in one direction (lowest edge), a vertex with
-    /// several fans (lowest vertex).
+    /// The first problem found, in this order: a face that repeats a vertex (lowest face), an
+    /// edge shared by more than two faces or used twice in one direction (lowest edge), a
+    /// vertex with several fans (lowest vertex).
     pub fn from_poly(mesh: &PolyMesh) -> Result<Self, HalfEdgeError> {
-        mesh.validate()?;
         Self::build(
-            mesh.positions.clone(),
-            &mesh.face_starts,
-            &mesh.corner_positions,
+            mesh.positions().to_vec(),
+            mesh.face_starts(),
+            mesh.corner_positions(),
         )
     }
 
     /// Builds the half-edge mesh of a triangle mesh (positions and triangles).
     ///
     /// # Errors
-    /// As [`HalfEdgeMesh::from_poly`]; [`HalfEdgeError::Mesh`] when an index is out of range.
+    /// As [`HalfEdgeMesh::from_poly`].
     pub fn from_tri(mesh: &TriMesh) -> Result<Self, HalfEdgeError> {
-        let n = mesh.positions.len();
-        for (f, t) in mesh.indices.iter().enumerate() {
-            if let Some(&index) = t.iter().find(|&&i| i as usize >= n) {
-                return Err(MeshError::IndexOutOfRange {
-                    face: f,
-                    what: "vertex",
-                    index,
-                    count: n,
-                }
-                .into());
-            }
-        }
-        let starts: Vec<u32> = (0..=mesh.indices.len()).map(|f| to_u32(3 * f)).collect();
-        Self::build(mesh.positions.clone(), &starts, mesh.indices.as_flattened())
+        let starts: Vec<u32> = (0..=mesh.num_triangles()).map(|f| to_u32(3 * f)).collect();
+        Self::build(
+            mesh.positions().to_vec(),
+            &starts,
+            mesh.indices().as_flattened(),
+        )
     }
 
     fn build(
@@ -519,15 +506,17 @@ impl HalfEdgeMesh {
     /// the input.
     #[must_use]
     pub fn to_poly(&self) -> PolyMesh {
-        let mut m = PolyMesh::new();
-        m.positions.clone_from(&self.positions);
-        m.corner_positions.reserve(self.num_corners as usize);
-        m.face_starts.reserve(self.num_faces());
+        let mut p = PolyMeshParts {
+            positions: self.positions.clone(),
+            ..PolyMeshParts::default()
+        };
+        p.corner_positions.reserve(self.num_corners as usize);
+        p.face_starts.reserve(self.num_faces());
         for f in 0..to_u32(self.num_faces()) {
-            m.corner_positions.extend(self.face_vertices(f));
-            m.face_starts.push(to_u32(m.corner_positions.len()));
+            p.corner_positions.extend(self.face_vertices(f));
+            p.face_starts.push(to_u32(p.corner_positions.len()));
         }
-        m
+        PolyMesh::from_parts_unchecked(p)
     }
 
     /// Iterates from `start` by `step` until it comes back to `start`.
@@ -553,123 +542,6 @@ impl HalfEdgeMesh {
 #[cfg(test)]
 mod tests {
     use super::*;
-
-    /// Checks every invariant of the module docs.
-    fn check(m: &HalfEdgeMesh) {
-        for h in 0..to_u32(m.num_half_edges()) {
-            assert_eq!(m.next(m.prev(h)), h);
-            assert_eq!(m.prev(m.next(h)), h);
-            assert_eq!(m.twin(m.twin(h)), h);
-            assert_ne!(m.twin(h), h);
-            assert_eq!(m.origin(m.twin(h)), m.dest(h));
-            assert_eq!(m.face(m.next(h)), m.face(h));
-            if m.is_boundary_half_edge(h) {
-                assert!(m.face(m.twin(h)).is_some());
-            }
-        }
-        for v in 0..to_u32(m.num_vertices()) {
-            if let Some(h) = m.vertex_half_edge(v) {
-                assert_eq!(m.origin(h), v);
-                let out: Vec<u32> = m.vertex_outgoing(v).collect();
-                let all = (0..to_u32(m.num_half_edges()))
-                    .filter(|&h| m.origin(h) == v)
-                    .count();
-                assert_eq!(out.len(), all, "vertex {v}");
-                let boundary = out.iter().any(|&h| m.is_boundary_half_edge(h));
-                assert_eq!(boundary, m.is_boundary_vertex(v));
-            }
-        }
-    }
-
-    fn grid(n: u32) -> PolyMesh {
-        let mut p = Vec::new();
-        for j in 0..=n {
-            for i in 0..=n {
-                #[allow(clippy::cast_precision_loss)]
-                p.push(Point3::new(i as f32, j as f32, 0.0));
-            }
-        }
-        let mut faces = Vec::new();
-        for j in 0..n {
-            for i in 0..n {
-                let a = j * (n + 1) + i;
-                faces.push([a, a + 1, a + n + 2, a + n + 1]);
-            }
-        }
-        PolyMesh::from_polygons(p, &faces).unwrap()
-    }
-
-    #[test]
-    fn grid_invariants_one_ring_and_boundary() {
-        let poly = grid(3);
-        let m = HalfEdgeMesh::from_poly(&poly).unwrap();
-        check(&m);
-        assert_eq!(m.num_faces(), 9);
-        assert_eq!(m.num_edges(), 24);
-        assert_eq!(m.euler_characteristic(), 1);
-        assert_eq!(m.to_poly(), poly);
-        // Interior vertex 5 = (1, 1): neighbours counter-clockwise.
-        let ring: Vec<u32> = m.vertex_neighbors(5).collect();
-        assert_eq!(ring.len(), 4);
-        let angle = |v: u32| {
-            let d = m.positions()[v as usize] - m.positions()[5];
-            f64::from(d.y).atan2(f64::from(d.x))
-        };
-        let start = ring.iter().position(|&v| v == 6).unwrap();
-        let rotated: Vec<u32> = ring[start..]
-            .iter()
-            .chain(&ring[..start])
-            .copied()
-            .collect();
-        assert_eq!(rotated, vec![6, 9, 4, 1]);
-        assert!(angle(9) > angle(6));
-        assert!(!m.is_boundary_vertex(5));
-        // Boundary vertex 1 = (1, 0): from one boundary neighbour to the other.
-        assert!(m.is_boundary_vertex(1));
-        assert_eq!(m.vertex_neighbors(1).collect::<Vec<_>>(), vec![2, 5, 0]);
-        assert_eq!(m.valence(1), 3);
-        assert_eq!(m.vertex_faces(1).collect::<Vec<_>>(), vec![1, 0]);
-        // Corner vertex 0.
-        assert_eq!(m.vertex_neighbors(0).collect::<Vec<_>>(), vec![1, 4]);
-        let loops = m.boundary_loops();
-        assert_eq!(loops, vec![vec![0, 1, 2, 3, 7, 11, 15, 14, 13, 12, 8, 4]]);
-        assert_eq!(loops, crate::topology::boundary_loops(&poly));
-        assert_eq!(m.face_vertices(4).collect::<Vec<_>>(), vec![5, 6, 10, 9]);
-        assert_eq!(m.face_size(4), 4);
-    }
-
-    #[test]
-    fn tetrahedron_from_tri() {
-        let t = TriMesh::new(
-            vec![
-                Point3::ZERO,
-                Point3::new(1.0, 0.0, 0.0),
-                Point3::new(0.0, 1.0, 0.0),
-                Point3::new(0.0, 0.0, 1.0),
-            ],
-            vec![[0, 2, 1], [0, 1, 3], [0, 3, 2], [1, 2, 3]],
-        )
-        .unwrap();
-        let m = HalfEdgeMesh::from_tri(&t).unwrap();
-        check(&m);
-        assert_eq!(m.num_half_edges(), 12);
-        assert_eq!(m.euler_characteristic(), 2);
-        assert!(m.boundary_loops().is_empty());
-        assert_eq!(m.valence(0), 3);
-        assert_eq!(m.to_poly(), t.to_poly());
-    }
-
-    #[test]
-    fn isolated_vertex_has_no_half_edge() {
-        let p = vec![Point3::ZERO; 4];
-        let m =
-            HalfEdgeMesh::from_poly(&PolyMesh::from_polygons(p, &[[0u32, 1, 2]]).unwrap()).unwrap();
-        check(&m);
-        assert_eq!(m.vertex_half_edge(3), None);
-        assert_eq!(m.vertex_neighbors(3).count(), 0);
-        assert_eq!(m.euler_characteristic(), 1);
-        assert_eq!(m.boundary_loops(), vec![vec![0, 1, 2]]);
-    }
 
     #[test]
     fn refuses_edge_shared_by_three_faces() {
@@ -713,24 +585,12 @@ mod tests {
     }
 
     #[test]
-    fn refuses_repeated_vertex_and_bad_indices() {
+    fn refuses_repeated_vertex() {
         let p = vec![Point3::ZERO; 4];
         let m = PolyMesh::from_polygons(p, &[vec![0u32, 1, 2], vec![0, 3, 1, 3]]).unwrap();
         assert_eq!(
             HalfEdgeMesh::from_poly(&m).unwrap_err().to_string(),
             "face 1 uses vertex 3 more than once"
         );
-        let t = TriMesh {
-            positions: vec![Point3::ZERO; 2],
-            indices: vec![[0, 1, 2]],
-            ..TriMesh::default()
-        };
-        assert!(matches!(
-            HalfEdgeMesh::from_tri(&t),
-            Err(HalfEdgeError::Mesh(MeshError::IndexOutOfRange {
-                index: 2,
-                ..
-            }))
-        ));
     }
 }

@@ -4,7 +4,9 @@
 //! (positions, uvs, normals and colours, faces of any size with per-corner indices, lines,
 //! points, groups and material ranges). [`TriMesh`] is the indexed triangle mesh that
 //! renderers consume, and [`HalfEdgeMesh`] gives constant-time adjacency on manifold meshes
-//! and refuses anything else with an error naming the offending edge or vertex.
+//! and refuses anything else with an error naming the offending edge or vertex. Meshes keep
+//! their fields private and are checked when built ([`PolyMesh::from_parts`] from
+//! [`PolyMeshParts`]), so every function here can rely on a valid mesh and none panics on one.
 //!
 //! - [`topology`]: counts, boundary edges and loops, non-manifold edges and vertices,
 //!   components, Euler characteristic and genus, manifold/closed/watertight tests, degenerate
@@ -14,7 +16,8 @@
 //! - [`triangulate`](mod@triangulate): ear clipping, right for concave polygons.
 //! - [`weld`](mod@weld): merging vertices closer than a distance.
 //! - [`shapes`]: small meshes with known answers ([`shapes::unit_cube`]).
-//! - [`unify`]: one index per vertex for all attributes (as PLY and GPUs need).
+//! - [`unify`]: one index per vertex for all attributes (as PLY and GPUs need);
+//!   [`TriMesh::from_poly`] triangulates and unifies in one call.
 //!
 //! Geometry processing computes in `f64`; meshes store `f32`.
 //!
@@ -49,6 +52,7 @@
 
 #![warn(missing_docs)]
 
+mod connectivity;
 pub mod halfedge;
 pub mod measure;
 pub mod mesh;
@@ -60,7 +64,9 @@ pub mod unify;
 pub mod weld;
 
 pub use halfedge::{HalfEdgeError, HalfEdgeMesh};
-pub use mesh::{to_u32, FaceRange, MeshError, PolyMesh, TriMesh, NO_INDEX};
+pub use mesh::{
+    Attribute, FaceRange, MeshError, PolyMesh, PolyMeshParts, TriMesh, MAX_ELEMENTS, NO_INDEX,
+};
 pub use normals::{vertex_normals, NormalWeighting};
 pub use topology::{analyze, MeshReport};
 pub use triangulate::triangulate;

@@ -39,18 +39,18 @@
 use luxel_math::{Normal3, Point3, Point3d, Vector3d};
 use rayon::iter::{IntoParallelIterator, ParallelIterator};
 
-use crate::mesh::PolyMesh;
+use crate::mesh::{idx, PolyMesh};
 
 /// The vector area of face `f` (Newell's method): its direction is the face normal, its
 /// length the face area. Zero for a degenerate face. Panics if `f >= mesh.num_faces()`.
 #[must_use]
 pub fn face_vector_area(mesh: &PolyMesh, f: usize) -> Vector3d {
     let face = mesh.face(f);
-    let p0 = mesh.positions[face[0] as usize].as_f64();
+    let p0 = mesh.positions()[face[0] as usize].as_f64();
     let mut sum = Vector3d::ZERO;
-    let mut prev = mesh.positions[face[1] as usize].as_f64() - p0;
+    let mut prev = mesh.positions()[face[1] as usize].as_f64() - p0;
     for &i in &face[2..] {
-        let cur = mesh.positions[i as usize].as_f64() - p0;
+        let cur = mesh.positions()[i as usize].as_f64() - p0;
         sum += prev.cross(cur);
         prev = cur;
     }
@@ -139,7 +139,7 @@ pub(crate) fn volume_centre(bounds: Option<(Point3, Point3)>) -> Point3d {
 /// corner.
 pub(crate) fn face_six_volume(mesh: &PolyMesh, f: usize, centre: Point3d) -> f64 {
     let face = mesh.face(f);
-    let p = |i: u32| mesh.positions[i as usize].as_f64() - centre;
+    let p = |i: u32| mesh.positions()[i as usize].as_f64() - centre;
     let a = p(face[0]);
     let mut b = p(face[1]);
     let mut six_v = 0.0;
@@ -166,11 +166,77 @@ pub(crate) fn chunked<T: Send>(
         .collect()
 }
 
+/// What [`summarize`] finds in one pass over the faces.
+pub(crate) struct Summary {
+    /// Sum of the face areas.
+    pub(crate) area: f64,
+    /// Signed volume (see [`signed_volume`]).
+    pub(crate) signed_volume: f64,
+    /// Faces that repeat a vertex or are flat within the tolerance, ascending.
+    pub(crate) degenerate_faces: Vec<u32>,
+    /// Faces that repeat a vertex, ascending.
+    pub(crate) repeated_vertex_faces: Vec<u32>,
+}
+
+/// Area, signed volume and degenerate faces in one parallel pass, summed as
+/// [`surface_area`] and [`signed_volume`] sum them (same chunks, same order). A face is
+/// degenerate when it repeats a vertex or when twice its area is at most `tolerance` times
+/// its longest edge squared.
+pub(crate) fn summarize(mesh: &PolyMesh, tolerance: f64) -> Summary {
+    let centre = volume_centre(bounding_box(mesh));
+    let parts = chunked(mesh.num_faces(), |faces| {
+        let (mut area, mut six_v) = (0.0, 0.0);
+        let (mut degenerate, mut repeated) = (Vec::new(), Vec::new());
+        let mut scratch = Vec::new();
+        for f in faces {
+            let a = face_area(mesh, f);
+            area += a;
+            six_v += face_six_volume(mesh, f, centre);
+            let face = mesh.face(f);
+            if crate::connectivity::has_repeated_vertex(face, &mut scratch).is_some() {
+                repeated.push(idx(f));
+                degenerate.push(idx(f));
+            } else if is_flat(mesh, face, 2.0 * a, tolerance) {
+                degenerate.push(idx(f));
+            }
+        }
+        (area, six_v, degenerate, repeated)
+    });
+    let area = parts.iter().fold(0.0, |s, p| s + p.0);
+    let signed_volume = parts.iter().fold(0.0, |s, p| s + p.1) / 6.0;
+    let (mut degenerate_faces, mut repeated_vertex_faces) = (Vec::new(), Vec::new());
+    for (_, _, d, r) in parts {
+        degenerate_faces.extend(d);
+        repeated_vertex_faces.extend(r);
+    }
+    Summary {
+        area,
+        signed_volume,
+        degenerate_faces,
+        repeated_vertex_faces,
+    }
+}
+
+/// Whether a face of area `twice_area / 2` is flat: twice its area is at most `tolerance`
+/// times its longest edge squared (its height relative to its longest edge is below
+/// `tolerance`).
+fn is_flat(mesh: &PolyMesh, face: &[u32], twice_area: f64, tolerance: f64) -> bool {
+    let p = mesh.positions();
+    let mut longest2 = 0.0f64;
+    let mut prev = p[face[face.len() - 1] as usize].as_f64();
+    for &v in face {
+        let q = p[v as usize].as_f64();
+        longest2 = longest2.max((q - prev).length_squared());
+        prev = q;
+    }
+    twice_area <= tolerance * longest2
+}
+
 /// The bounding box `(min, max)` of all positions (referenced or not), or `None` when the mesh
-/// has none. NaN coordinates are ignored.
+/// has none.
 #[must_use]
 pub fn bounding_box(mesh: &PolyMesh) -> Option<(Point3, Point3)> {
-    points_bounding_box(&mesh.positions)
+    points_bounding_box(mesh.positions())
 }
 
 /// The bounding box `(min, max)` of a set of points, or `None` when it is empty.
@@ -190,10 +256,7 @@ mod tests {
     fn cube(inside_out: bool) -> PolyMesh {
         let mut m = crate::shapes::unit_cube();
         if inside_out {
-            for f in 0..m.num_faces() {
-                let corners = m.face_corners(f);
-                m.corner_positions[corners].reverse();
-            }
+            m.reverse_faces();
         }
         m
     }
@@ -215,9 +278,8 @@ mod tests {
     #[test]
     fn volume_does_not_depend_on_translation() {
         let mut m = cube(false);
-        for p in &mut m.positions {
-            *p = Point3::new(p.x * 2.0 + 1000.0, p.y * 3.0 - 500.0, p.z + 7.0);
-        }
+        m.map_positions(|p| Point3::new(p.x * 2.0 + 1000.0, p.y * 3.0 - 500.0, p.z + 7.0))
+            .unwrap();
         assert!((signed_volume(&m) - 6.0).abs() < 1e-9);
         assert!((surface_area(&m) - 2.0 * (6.0 + 2.0 + 3.0)).abs() < 1e-9);
     }
@@ -240,15 +302,7 @@ mod tests {
     #[test]
     fn concave_polygon_area_is_exact() {
         // An L-shape of area 3, counter-clockwise in the xy plane.
-        let l = [
-            [0.0, 0.0],
-            [2.0, 0.0],
-            [2.0, 1.0],
-            [1.0, 1.0],
-            [1.0, 2.0],
-            [0.0, 2.0],
-        ]
-        .map(|[x, y]| Point3d::new(x, y, 0.0));
+        let l = crate::shapes::l_polygon();
         assert_eq!(polygon_vector_area(&l), Vector3d::new(0.0, 0.0, 3.0));
         assert_eq!(polygon_vector_area(&l[..2]), Vector3d::ZERO);
     }

@@ -26,10 +26,10 @@
 //! assert_eq!(n, vec![Normal3::new(0.0, 0.0, 1.0); 3]);
 //! ```
 
-use luxel_math::{Normal3, Point3, Point3d, Vector3d};
+use luxel_math::{Normal3, Point3d, Vector3d};
 
 use crate::measure::face_vector_area;
-use crate::mesh::PolyMesh;
+use crate::mesh::{PolyMesh, TriMesh};
 
 /// How face normals are weighted when summed at a vertex.
 #[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Hash)]
@@ -42,12 +42,11 @@ pub enum NormalWeighting {
 }
 
 /// One unit normal per position of `mesh` (`(0, 0, 0)` where none is defined, see the module
-/// docs). Faces wind counter-clockwise around their normal. Panics if an index is out of
-/// range ([`PolyMesh::validate`]).
+/// docs). Faces wind counter-clockwise around their normal. Linear time.
 #[must_use]
 pub fn vertex_normals(mesh: &PolyMesh, weighting: NormalWeighting) -> Vec<Normal3> {
     let mut sums = vec![Vector3d::ZERO; mesh.num_vertices()];
-    let p = |i: u32| mesh.positions[i as usize].as_f64();
+    let p = |i: u32| mesh.positions()[i as usize].as_f64();
     for f in 0..mesh.num_faces() {
         let face = mesh.face(f);
         let area = face_vector_area(mesh, f);
@@ -72,19 +71,13 @@ pub fn vertex_normals(mesh: &PolyMesh, weighting: NormalWeighting) -> Vec<Normal
     sums.into_iter().map(unit_or_zero).collect()
 }
 
-/// One unit normal per position for triangles given as position indices (a [`TriMesh`]'s
-/// `positions` and `indices`), wound counter-clockwise around their normal. Panics if an
-/// index is out of range.
-///
-/// [`TriMesh`]: crate::TriMesh
+/// One unit normal per vertex of a triangle mesh, whose triangles wind counter-clockwise
+/// around their normal. Linear time.
 #[must_use]
-pub fn triangle_vertex_normals(
-    positions: &[Point3],
-    triangles: &[[u32; 3]],
-    weighting: NormalWeighting,
-) -> Vec<Normal3> {
+pub fn triangle_vertex_normals(mesh: &TriMesh, weighting: NormalWeighting) -> Vec<Normal3> {
+    let positions = mesh.positions();
     let mut sums = vec![Vector3d::ZERO; positions.len()];
-    for t in triangles {
+    for t in mesh.indices() {
         let [a, b, c] = t.map(|i| positions[i as usize].as_f64());
         let twice_area = (b - a).cross(c - a);
         match weighting {
@@ -128,10 +121,11 @@ fn unit_or_zero(v: Vector3d) -> Normal3 {
 #[cfg(test)]
 mod tests {
     use super::*;
+    use luxel_math::Point3;
 
     fn assert_cube_corners(m: &PolyMesh, normals: &[Normal3]) {
         let s = 1.0 / 3f32.sqrt();
-        for (p, n) in m.positions.iter().zip(normals) {
+        for (p, n) in m.positions().iter().zip(normals) {
             let expected = Normal3::new(
                 if p.x > 0.5 { s } else { -s },
                 if p.y > 0.5 { s } else { -s },
@@ -152,9 +146,10 @@ mod tests {
             .faces()
             .flat_map(|f| [[f[0], f[1], f[2]], [f[0], f[2], f[3]]])
             .collect();
-        let n = triangle_vertex_normals(&m.positions, &tri, NormalWeighting::Angle);
+        let t = TriMesh::new(m.positions().to_vec(), tri).unwrap();
+        let n = triangle_vertex_normals(&t, NormalWeighting::Angle);
         assert_cube_corners(&m, &n);
-        let area = triangle_vertex_normals(&m.positions, &tri, NormalWeighting::Area);
+        let area = triangle_vertex_normals(&t, NormalWeighting::Area);
         assert!(area.iter().all(|n| (n.length() - 1.0).abs() < 1e-6));
         assert!(area.iter().zip(&n).any(|(a, b)| (*a - *b).length() > 1e-3));
     }

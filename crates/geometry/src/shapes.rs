@@ -1,7 +1,7 @@
-//! Small meshes with known answers, for examples, tests and scenes.
+//! Small meshes and polygons with known answers, for examples, tests and scenes.
 
-use crate::mesh::PolyMesh;
-use luxel_math::Point3;
+use crate::mesh::{PolyMesh, PolyMeshParts};
+use luxel_math::{Point3, Point3d};
 
 /// The unit cube `[0, 1]^3` as six outward-facing quads.
 ///
@@ -17,21 +17,45 @@ use luxel_math::Point3;
 #[must_use]
 pub fn unit_cube() -> PolyMesh {
     let bit = |i: u32, b: u32| f32::from(u8::from(i & b != 0));
-    let positions = (0..8)
-        .map(|i| Point3::new(bit(i, 1), bit(i, 2), bit(i, 4)))
-        .collect();
-    let faces: [[u32; 4]; 6] = [
+    let mut parts = PolyMeshParts {
+        positions: (0..8)
+            .map(|i| Point3::new(bit(i, 1), bit(i, 2), bit(i, 4)))
+            .collect(),
+        ..PolyMeshParts::default()
+    };
+    for f in [
         [0, 2, 3, 1],
         [4, 5, 7, 6],
         [0, 1, 5, 4],
         [2, 6, 7, 3],
         [0, 4, 6, 2],
         [1, 3, 7, 5],
-    ];
-    let mut m = PolyMesh::new();
-    m.positions = positions;
-    for f in &faces {
-        m.push_face(f);
+    ] {
+        parts.push_face(&f);
     }
-    m
+    PolyMesh::from_parts_unchecked(parts)
+}
+
+/// An L-shaped hexagon in the plane z = 0, counter-clockwise seen from +z: corners
+/// `(0,0) (2,0) (2,1) (1,1) (1,2) (0,2)`. Its area is 3 (a 2 × 2 square less a unit square)
+/// and corner 3, at `(1, 1)`, is its only reflex corner, so an ear clipper must not cut it
+/// off.
+///
+/// # Example
+/// ```
+/// let l = luxel_geometry::shapes::l_polygon();
+/// let area = luxel_geometry::measure::polygon_vector_area(&l);
+/// assert_eq!(area.z, 3.0);
+/// ```
+#[must_use]
+pub fn l_polygon() -> [Point3d; 6] {
+    [
+        [0.0, 0.0],
+        [2.0, 0.0],
+        [2.0, 1.0],
+        [1.0, 1.0],
+        [1.0, 2.0],
+        [0.0, 2.0],
+    ]
+    .map(|[x, y]| Point3d::new(x, y, 0.0))
 }

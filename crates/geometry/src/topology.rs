@@ -32,18 +32,27 @@
 //!   total **genus** (summed over components) is g = (2C − χ − B) / 2.
 //! - A mesh is **manifold** when it has no non-manifold edges or vertices, **closed** when it
 //!   has no boundary edges, **oriented** when no edge is inconsistently oriented, and
-//!   **watertight** when it is closed, manifold and oriented (it then bounds a volume, and
-//!   [`crate::measure::signed_volume`] is meaningful).
+//!   **watertight** when it has at least one face, no face repeats a vertex, and it is closed,
+//!   manifold and oriented (it then bounds a volume, and [`crate::measure::signed_volume`] is
+//!   meaningful). The two extra conditions matter: a mesh with no faces is vacuously closed
+//!   and manifold, and a face such as `[1, 2, 1, 3]` or `[1, 1, 1]` passes the edge tests
+//!   while bounding nothing (the half-edge structure refuses it too). The genus is likewise
+//!   only defined when no face repeats a vertex.
 //!
 //! # Cost
-//! Edges are found by bucketing each face side under its smaller vertex index (a counting
-//! sort) and sorting each small bucket, so the edge table is built in O(n) time and linear
-//! memory; fans and components use union-find. Duplicate faces sort hashes of canonical face
-//! forms, in O(n log n). Per-face sums and the sort run in parallel (rayon) and give the same
-//! result for any number of threads.
+//! Every query takes O(n log n) time in the number of corners n, whatever the input (one huge
+//! polygon, a face that repeats a vertex thousands of times, a vertex on thousands of boundary
+//! edges), and linear memory. Edges are found by bucketing each face side under its smaller
+//! vertex index (a counting sort) and sorting each bucket ([`crate::connectivity`]); fans and
+//! components use union-find. Boundary loops are chained through per-fan lists, so a vertex
+//! with many boundary sides costs no more than its sides. Duplicate faces bring each face to
+//! its canonical reading once, in time linear in its size (the least rotation of the cycle
+//! and of its reverse, by the two-pointer minimum-rotation algorithm: Y. Zhou, as in Booth,
+//! "Lexicographically least circular substrings", 1980), then sort hashes of those readings.
+//! Per-face sums and the sort run in parallel (rayon) and give the same result for any number
+//! of threads.
 //!
-//! Every function requires a mesh whose indices are in range ([`PolyMesh::validate`]); it
-//! panics on an index past the end of `positions`.
+//! A [`PolyMesh`] is valid by construction, so no query fails or panics.
 //!
 //! # Example
 //! ```
@@ -61,11 +70,12 @@
 //! assert_eq!(report.area, 1.0);
 //! ```
 
-use rayon::iter::{IntoParallelIterator, ParallelIterator};
+use rayon::iter::{IndexedParallelIterator, IntoParallelIterator, ParallelIterator};
 use rayon::slice::ParallelSliceMut;
 
+use crate::connectivity::{entry_corner, EdgeTable, UnionFind, Wedges};
 use crate::measure;
-use crate::mesh::PolyMesh;
+use crate::mesh::{idx, PolyMesh};
 
 /// A face is degenerate when twice its area is at most this times its longest edge squared,
 /// that is when its height relative to its longest edge is below `f32` precision.
@@ -104,6 +114,9 @@ pub struct MeshReport {
     /// Faces that repeat a vertex or have (nearly) zero area (see
     /// [`DEGENERATE_RELATIVE_HEIGHT`]), ascending.
     pub degenerate_faces: Vec<u32>,
+    /// Faces that use one vertex at more than one corner, ascending (a subset of
+    /// `degenerate_faces`).
+    pub repeated_vertex_faces: Vec<u32>,
     /// Faces with the same cycle of vertices as an earlier face (up to rotation and
     /// reversal); the first copy is not listed. Ascending.
     pub duplicate_faces: Vec<u32>,
@@ -111,7 +124,8 @@ pub struct MeshReport {
     pub num_components: usize,
     /// χ = V − E + F over referenced vertices.
     pub euler_characteristic: i64,
-    /// Total genus `(2C − χ − B) / 2`; `None` unless the mesh is manifold and oriented.
+    /// Total genus `(2C − χ − B) / 2`; `None` unless the mesh is manifold and oriented and
+    /// no face repeats a vertex.
     pub genus: Option<i64>,
     /// No non-manifold edges and no non-manifold vertices.
     pub is_manifold: bool,
@@ -119,7 +133,7 @@ pub struct MeshReport {
     pub is_closed: bool,
     /// No inconsistently oriented edges.
     pub is_oriented: bool,
-    /// Closed, manifold and oriented.
+    /// At least one face, no face repeating a vertex, closed, manifold and oriented.
     pub is_watertight: bool,
     /// Surface area ([`crate::measure::surface_area`]), in squared position units.
     pub area: f64,
@@ -132,7 +146,7 @@ pub struct MeshReport {
 
 /// Analyses the topology and measures of `mesh` in one pass structure: one edge table, one
 /// union-find over corners for fans, one over vertices for components, one parallel pass over
-/// the faces for area, volume and degeneracy, one sort for duplicates.
+/// the faces for area, volume and degeneracy ([`crate::measure`]), one sort for duplicates.
 ///
 /// Takes O(n log n) time and linear memory.
 #[must_use]
@@ -147,38 +161,21 @@ pub fn analyze(mesh: &PolyMesh) -> MeshReport {
     let num_referenced_vertices = referenced.iter().filter(|&&r| r).count();
     let unreferenced_vertices = (0..mesh.num_vertices())
         .filter(|&v| !referenced[v])
-        .map(crate::mesh::to_u32)
+        .map(idx)
         .collect();
     let euler_characteristic = euler(num_referenced_vertices, edges.num_edges, mesh.num_faces());
+    let summary = measure::summarize(mesh, DEGENERATE_RELATIVE_HEIGHT);
     let is_manifold = edges.non_manifold.is_empty() && non_manifold_vertices.is_empty();
     let is_closed = edges.boundary.is_empty();
     let is_oriented = edges.inconsistent.is_empty();
+    let simple_faces = summary.repeated_vertex_faces.is_empty();
     let genus = genus_from(
-        is_manifold && is_oriented,
+        is_manifold && is_oriented && simple_faces,
         num_components,
         euler_characteristic,
         boundary_loops.len(),
     );
-    // One parallel pass over the faces for area, volume and degeneracy, summed as
-    // `measure::surface_area` and `measure::signed_volume` sum (same chunks, same order).
     let bounds = measure::bounding_box(mesh);
-    let centre = measure::volume_centre(bounds);
-    let parts = measure::chunked(mesh.num_faces(), |faces| {
-        let (mut area, mut six_v, mut degenerate) = (0.0, 0.0, Vec::new());
-        let mut scratch = Vec::new();
-        for f in faces {
-            let a = measure::face_area(mesh, f);
-            area += a;
-            six_v += measure::face_six_volume(mesh, f, centre);
-            if is_degenerate(mesh, f, 2.0 * a, DEGENERATE_RELATIVE_HEIGHT, &mut scratch) {
-                degenerate.push(crate::mesh::to_u32(f));
-            }
-        }
-        (area, six_v, degenerate)
-    });
-    let area = parts.iter().fold(0.0, |s, p| s + p.0);
-    let signed_volume = parts.iter().fold(0.0, |s, p| s + p.1) / 6.0;
-    let degenerate_faces = parts.into_iter().flat_map(|p| p.2).collect();
     MeshReport {
         num_vertices: mesh.num_vertices(),
         num_referenced_vertices,
@@ -191,7 +188,7 @@ pub fn analyze(mesh: &PolyMesh) -> MeshReport {
         non_manifold_edges: edges.non_manifold,
         inconsistently_oriented_edges: edges.inconsistent,
         non_manifold_vertices,
-        degenerate_faces,
+        degenerate_faces: summary.degenerate_faces,
         duplicate_faces: duplicate_faces(mesh),
         num_components,
         euler_characteristic,
@@ -199,9 +196,14 @@ pub fn analyze(mesh: &PolyMesh) -> MeshReport {
         is_manifold,
         is_closed,
         is_oriented,
-        is_watertight: is_closed && is_manifold && is_oriented,
-        area,
-        signed_volume,
+        is_watertight: mesh.num_faces() > 0
+            && simple_faces
+            && is_closed
+            && is_manifold
+            && is_oriented,
+        repeated_vertex_faces: summary.repeated_vertex_faces,
+        area: summary.area,
+        signed_volume: summary.signed_volume,
         bbox: bounds.map(|(lo, hi)| [lo.to_array(), hi.to_array()]),
     }
 }
@@ -219,7 +221,7 @@ pub fn unreferenced_vertices(mesh: &PolyMesh) -> Vec<u32> {
     let referenced = referenced_mask(mesh);
     (0..mesh.num_vertices())
         .filter(|&v| !referenced[v])
-        .map(crate::mesh::to_u32)
+        .map(idx)
         .collect()
 }
 
@@ -236,7 +238,7 @@ pub fn edge_count(mesh: &PolyMesh) -> usize {
 #[must_use]
 pub fn edges(mesh: &PolyMesh) -> Vec<[u32; 2]> {
     let table = EdgeTable::new(mesh);
-    let mut out = Vec::with_capacity(table.entries.len() / 2 + 1);
+    let mut out = Vec::with_capacity(table.num_sides() / 2 + 1);
     table.for_each_edge(|v, w, _| out.push([v, w]));
     out
 }
@@ -286,7 +288,7 @@ pub fn non_manifold_vertices(mesh: &PolyMesh) -> Vec<u32> {
 pub fn vertex_fan_counts(mesh: &PolyMesh) -> Vec<u32> {
     let table = EdgeTable::new(mesh);
     let mut wedges = Wedges::new(mesh, &table);
-    wedges.fan_counts(mesh)
+    wedges.fan_counts(mesh.num_vertices(), mesh.corner_positions())
 }
 
 /// Number of vertex-connected components of the faces (see the module docs).
@@ -313,28 +315,11 @@ pub fn euler_characteristic(mesh: &PolyMesh) -> i64 {
 }
 
 /// Total genus `(2C − χ − B) / 2` (summed over the components) of a manifold, consistently
-/// oriented mesh; `None` when the mesh is not manifold, not oriented, or the formula does not
+/// oriented mesh whose faces repeat no vertex; `None` otherwise, or when the formula does not
 /// give a non-negative integer.
 #[must_use]
 pub fn genus(mesh: &PolyMesh) -> Option<i64> {
-    let table = EdgeTable::new(mesh);
-    let edges = classify_edges(mesh, &table);
-    let mut wedges = Wedges::new(mesh, &table);
-    let non_manifold_vertices = non_manifold_vertices_from(mesh, &edges, &mut wedges);
-    let loops = boundary_loops_from(mesh, &table, &mut wedges);
-    let chi = euler(
-        referenced_vertex_count(mesh),
-        edges.num_edges,
-        mesh.num_faces(),
-    );
-    genus_from(
-        edges.non_manifold.is_empty()
-            && non_manifold_vertices.is_empty()
-            && edges.inconsistent.is_empty(),
-        num_components(mesh),
-        chi,
-        loops.len(),
-    )
+    analyze(mesh).genus
 }
 
 /// No non-manifold edges and no non-manifold vertices.
@@ -366,9 +351,13 @@ pub fn is_oriented(mesh: &PolyMesh) -> bool {
         .is_empty()
 }
 
-/// Closed, manifold and oriented: the mesh bounds a volume.
+/// At least one face, no face repeating a vertex, closed, manifold and oriented: the mesh
+/// bounds a volume (see the module docs).
 #[must_use]
 pub fn is_watertight(mesh: &PolyMesh) -> bool {
+    if mesh.num_faces() == 0 || !repeated_vertex_faces(mesh).is_empty() {
+        return false;
+    }
     let table = EdgeTable::new(mesh);
     let edges = classify_edges(mesh, &table);
     if !edges.boundary.is_empty()
@@ -379,6 +368,16 @@ pub fn is_watertight(mesh: &PolyMesh) -> bool {
     }
     let mut wedges = Wedges::new(mesh, &table);
     non_manifold_vertices_from(mesh, &edges, &mut wedges).is_empty()
+}
+
+/// Faces that use one vertex at more than one corner, ascending.
+#[must_use]
+pub fn repeated_vertex_faces(mesh: &PolyMesh) -> Vec<u32> {
+    let mut scratch = Vec::new();
+    (0..mesh.num_faces())
+        .filter(|&f| crate::connectivity::has_repeated_vertex(mesh.face(f), &mut scratch).is_some())
+        .map(idx)
+        .collect()
 }
 
 /// Faces that repeat a vertex index or whose area is (nearly) zero: twice the area is at most
@@ -392,60 +391,43 @@ pub fn degenerate_faces(mesh: &PolyMesh) -> Vec<u32> {
 /// exactly zero area and faces that repeat a vertex).
 #[must_use]
 pub fn degenerate_faces_with_tolerance(mesh: &PolyMesh, tolerance: f64) -> Vec<u32> {
-    let parts = measure::chunked(mesh.num_faces(), |faces| {
-        let mut scratch = Vec::new();
-        faces
-            .filter(|&f| {
-                let twice_area = 2.0 * measure::face_area(mesh, f);
-                is_degenerate(mesh, f, twice_area, tolerance, &mut scratch)
-            })
-            .map(crate::mesh::to_u32)
-            .collect::<Vec<u32>>()
-    });
-    parts.concat()
-}
-
-/// Whether face `f`, of area `twice_area / 2`, repeats a vertex or is flat within `tolerance`.
-fn is_degenerate(
-    mesh: &PolyMesh,
-    f: usize,
-    twice_area: f64,
-    tolerance: f64,
-    scratch: &mut Vec<u32>,
-) -> bool {
-    let face = mesh.face(f);
-    if has_repeated_vertex(face, scratch).is_some() {
-        return true;
-    }
-    let mut longest2 = 0.0f64;
-    let mut prev = mesh.positions[face[face.len() - 1] as usize].as_f64();
-    for &v in face {
-        let p = mesh.positions[v as usize].as_f64();
-        longest2 = longest2.max((p - prev).length_squared());
-        prev = p;
-    }
-    // A NaN area (from NaN coordinates) counts as degenerate.
-    twice_area.is_nan() || twice_area <= tolerance * longest2
+    measure::summarize(mesh, tolerance).degenerate_faces
 }
 
 /// Faces whose cycle of vertices equals that of an earlier face, up to rotation and reversal
 /// (so `[0, 1, 2]`, `[1, 2, 0]` and `[2, 1, 0]` are copies of each other, while `[0, 1, 2, 3]`
 /// and `[0, 2, 1, 3]` are not). The first copy is not listed. Ascending.
+///
+/// Each face is brought to its canonical reading once, in linear time ([`canonical_reading`]),
+/// so the whole query is O(n log n) in the corners, however often a face repeats a vertex.
 #[must_use]
 pub fn duplicate_faces(mesh: &PolyMesh) -> Vec<u32> {
-    // Sort faces by a 32-bit hash of their canonical form (rotated to start at the smallest
-    // vertex, read in the direction that is lexicographically smaller), the face index in the
-    // low bits; then compare canonical forms exactly within runs of equal hashes.
-    let nf = mesh.num_faces();
-    let mut keys: Vec<u64> = (0..nf)
+    // Canonical readings, stored like the corners (same offsets).
+    let starts = mesh.face_starts();
+    let mut canon = vec![0u32; mesh.num_corners()];
+    let mut slices: Vec<&mut [u32]> = Vec::with_capacity(mesh.num_faces());
+    let mut rest = canon.as_mut_slice();
+    for w in starts.windows(2) {
+        let (head, tail) = rest.split_at_mut((w[1] - w[0]) as usize);
+        slices.push(head);
+        rest = tail;
+    }
+    // Sort faces by a 32-bit hash of their canonical reading, the face index in the low bits;
+    // then compare canonical readings exactly within runs of equal hashes.
+    let mut keys: Vec<u64> = slices
         .into_par_iter()
-        .map(|f| {
+        .enumerate()
+        .map(|(f, out)| {
             let face = mesh.face(f);
-            let hash = cycle_hash(face, canonical_reading(face));
-            (u64::from(hash) << 32) | f as u64
+            let reading = canonical_reading(face);
+            for (o, v) in out.iter_mut().zip(cycle(face, reading)) {
+                *o = v;
+            }
+            (u64::from(hash_words(out)) << 32) | f as u64
         })
         .collect();
     keys.par_sort_unstable();
+    let canon_of = |f: u32| &canon[mesh.face_corners(f as usize)];
     let mut out = Vec::new();
     let mut run: Vec<u32> = Vec::new();
     let mut i = 0;
@@ -457,18 +439,10 @@ pub fn duplicate_faces(mesh: &PolyMesh) -> Vec<u32> {
         if j - i > 1 {
             run.clear();
             run.extend(keys[i..j].iter().map(|&k| entry_corner(k)));
-            let canon = |f: u32| {
-                let face = mesh.face(f as usize);
-                (face.len(), canonical_iter(face, canonical_reading(face)))
-            };
-            // Equal forms end up adjacent, lowest face first.
-            run.sort_by(|&a, &b| {
-                let ((la, ia), (lb, ib)) = (canon(a), canon(b));
-                la.cmp(&lb).then_with(|| ia.cmp(ib)).then(a.cmp(&b))
-            });
+            // Equal readings end up adjacent, lowest face first.
+            run.sort_unstable_by(|&a, &b| canon_of(a).cmp(canon_of(b)).then(a.cmp(&b)));
             for w in run.windows(2) {
-                let ((la, ia), (lb, ib)) = (canon(w[0]), canon(w[1]));
-                if la == lb && ia.eq(ib) {
+                if canon_of(w[0]) == canon_of(w[1]) {
                     out.push(w[1]);
                 }
             }
@@ -480,7 +454,7 @@ pub fn duplicate_faces(mesh: &PolyMesh) -> Vec<u32> {
 }
 
 // ---------------------------------------------------------------------------------------------
-// Internals shared with `halfedge`.
+// Internals.
 
 #[allow(clippy::cast_possible_wrap)] // Counts of a mesh in memory fit in i64.
 fn euler(v: usize, e: usize, f: usize) -> i64 {
@@ -488,8 +462,8 @@ fn euler(v: usize, e: usize, f: usize) -> i64 {
 }
 
 #[allow(clippy::cast_possible_wrap)]
-fn genus_from(manifold_oriented: bool, components: usize, chi: i64, loops: usize) -> Option<i64> {
-    if !manifold_oriented {
+fn genus_from(defined: bool, components: usize, chi: i64, loops: usize) -> Option<i64> {
+    if !defined {
         return None;
     }
     let twice = 2 * components as i64 - chi - loops as i64;
@@ -498,56 +472,60 @@ fn genus_from(manifold_oriented: bool, components: usize, chi: i64, loops: usize
 
 fn referenced_mask(mesh: &PolyMesh) -> Vec<bool> {
     let mut referenced = vec![false; mesh.num_vertices()];
-    for &v in &mesh.corner_positions {
+    for &v in mesh.corner_positions() {
         referenced[v as usize] = true;
     }
     referenced
 }
 
-/// The first vertex that occurs twice in `face`, if any. `scratch` is reused between calls so
-/// that large faces are checked by sorting without a fresh allocation.
-pub(crate) fn has_repeated_vertex(face: &[u32], scratch: &mut Vec<u32>) -> Option<u32> {
-    if face.len() <= 16 {
-        for (i, &a) in face.iter().enumerate() {
-            if face[i + 1..].contains(&a) {
-                return Some(a);
-            }
+/// The start of the lexicographically least rotation of the cyclic sequence
+/// `at(0), ..., at(k - 1)`, in O(k) time and O(1) memory: two candidate starts `i < j` are
+/// compared over a common length `l`; at the first difference the larger candidate and the
+/// `l` starts after it are ruled out (none of them can start a smaller rotation), so the
+/// candidates advance by `l + 1` and the total work is at most `3k` comparisons.
+fn least_rotation(k: usize, at: impl Fn(usize) -> u32) -> usize {
+    let (mut i, mut j, mut l) = (0usize, 1usize, 0usize);
+    while i < k && j < k && l < k {
+        let (a, b) = (at((i + l) % k), at((j + l) % k));
+        if a == b {
+            l += 1;
+            continue;
         }
-        None
-    } else {
-        scratch.clear();
-        scratch.extend_from_slice(face);
-        scratch.sort_unstable();
-        scratch.windows(2).find(|w| w[0] == w[1]).map(|w| w[0])
+        if a > b {
+            i += l + 1;
+        } else {
+            j += l + 1;
+        }
+        if i == j {
+            j += 1;
+        }
+        l = 0;
     }
+    i.min(j)
 }
 
 /// Where the canonical reading of the cyclic sequence `face` starts and whether it goes
-/// forward: the lexicographically smallest of all rotations and their reversals (it starts at
-/// an occurrence of the smallest vertex).
+/// forward: the lexicographically smallest of all rotations and their reversals (forward on a
+/// tie). O(k) for a face of k corners.
 fn canonical_reading(face: &[u32]) -> (usize, bool) {
-    let Some(&m) = face.iter().min() else {
+    let k = face.len();
+    if k == 0 {
         return (0, true);
-    };
-    let mut best = (0, true);
-    let mut found = false;
-    for start in (0..face.len()).filter(|&i| face[i] == m) {
-        for forward in [true, false] {
-            let better = !found
-                || canonical_iter(face, (start, forward))
-                    .cmp(canonical_iter(face, best))
-                    .is_lt();
-            if better {
-                best = (start, forward);
-                found = true;
-            }
-        }
     }
-    best
+    let forward = least_rotation(k, |i| face[i]);
+    // The reversed sequence r(i) = face[k - 1 - i]; its rotation by s reads face backwards
+    // from index k - 1 - s.
+    let s = least_rotation(k, |i| face[k - 1 - i]);
+    let backward = (k - 1 - s, false);
+    if cycle(face, backward).lt(cycle(face, (forward, true))) {
+        backward
+    } else {
+        (forward, true)
+    }
 }
 
 /// The cyclic sequence `face` read from `start`, forward or backward.
-fn canonical_iter(face: &[u32], (start, forward): (usize, bool)) -> impl Iterator<Item = u32> + '_ {
+fn cycle(face: &[u32], (start, forward): (usize, bool)) -> impl Iterator<Item = u32> + '_ {
     let k = face.len();
     (0..k).map(move |j| {
         if forward {
@@ -558,11 +536,11 @@ fn canonical_iter(face: &[u32], (start, forward): (usize, bool)) -> impl Iterato
     })
 }
 
-/// A 32-bit hash of a face's canonical reading (FxHash-style mixing, then the high half of a
-/// 64-bit finaliser).
-fn cycle_hash(face: &[u32], reading: (usize, bool)) -> u32 {
-    let mut h = face.len() as u64;
-    for v in canonical_iter(face, reading) {
+/// A 32-bit hash of a sequence (FxHash-style mixing, then the high half of a 64-bit
+/// finaliser). Only speeds up the search: equal hashes are compared exactly.
+fn hash_words(words: &[u32]) -> u32 {
+    let mut h = words.len() as u64;
+    for &v in words {
         h = (h.rotate_left(5) ^ u64::from(v)).wrapping_mul(0x51_7c_c1_b7_27_22_0a_95);
     }
     // splitmix64's finaliser spreads the bits.
@@ -574,103 +552,6 @@ fn cycle_hash(face: &[u32], reading: (usize, bool)) -> u32 {
     (h >> 32) as u32
 }
 
-/// All face sides of a mesh, bucketed under their smaller vertex index and sorted by the
-/// larger one, so that the sides on one undirected edge are adjacent.
-///
-/// Entry layout: `(larger vertex << 32) | corner`, where the side runs from corner `corner`
-/// to `next[corner]`. Self-loops (a side whose two corners use the same position) are left
-/// out.
-pub(crate) struct EdgeTable {
-    /// Bucket of vertex `v`: `entries[starts[v]..starts[v + 1]]`.
-    starts: Vec<u32>,
-    entries: Vec<u64>,
-    /// The next corner of the same face, per corner.
-    pub(crate) next: Vec<u32>,
-}
-
-impl EdgeTable {
-    pub(crate) fn new(mesh: &PolyMesh) -> Self {
-        Self::from_faces(
-            mesh.num_vertices(),
-            &mesh.face_starts,
-            &mesh.corner_positions,
-        )
-    }
-
-    /// Builds the table from CSR faces: `face_starts` (faces + 1 offsets) into `corners`
-    /// (position indices below `num_vertices`).
-    pub(crate) fn from_faces(num_vertices: usize, face_starts: &[u32], corners: &[u32]) -> Self {
-        let nc = corners.len();
-        let mut next = vec![0u32; nc];
-        // Count the sides per bucket (shifted by one for the prefix sum).
-        let mut starts = vec![0u32; num_vertices + 1];
-        for w in face_starts.windows(2) {
-            let (s, e) = (w[0] as usize, w[1] as usize);
-            for c in s..e {
-                let n = if c + 1 == e { s } else { c + 1 };
-                next[c] = crate::mesh::to_u32(n);
-                let (a, b) = (corners[c], corners[n]);
-                if a != b {
-                    starts[a.min(b) as usize + 1] += 1;
-                }
-            }
-        }
-        for v in 0..num_vertices {
-            starts[v + 1] += starts[v];
-        }
-        // Scatter, then sort each bucket (buckets hold ~6 entries on a triangle mesh).
-        let mut fill = starts.clone();
-        let mut entries = vec![0u64; starts[num_vertices] as usize];
-        for (c, &n) in next.iter().enumerate() {
-            let (a, b) = (corners[c], corners[n as usize]);
-            if a != b {
-                let slot = &mut fill[a.min(b) as usize];
-                entries[*slot as usize] = (u64::from(a.max(b)) << 32) | c as u64;
-                *slot += 1;
-            }
-        }
-        drop(fill);
-        for v in 0..num_vertices {
-            entries[starts[v] as usize..starts[v + 1] as usize].sort_unstable();
-        }
-        Self {
-            starts,
-            entries,
-            next,
-        }
-    }
-
-    /// Calls `f(v, w, sides)` for every undirected edge `v < w`, in ascending `(v, w)` order,
-    /// with the entries of its sides (decode with [`entry_corner`]), sorted by corner.
-    pub(crate) fn for_each_edge(&self, mut f: impl FnMut(u32, u32, &[u64])) {
-        for v in 0..self.starts.len() - 1 {
-            let bucket = &self.entries[self.starts[v] as usize..self.starts[v + 1] as usize];
-            let mut i = 0;
-            while i < bucket.len() {
-                let w = (bucket[i] >> 32) as u32;
-                let mut j = i + 1;
-                while j < bucket.len() && (bucket[j] >> 32) as u32 == w {
-                    j += 1;
-                }
-                f(crate::mesh::to_u32(v), w, &bucket[i..j]);
-                i = j;
-            }
-        }
-    }
-}
-
-/// The corner a table entry starts at.
-#[inline]
-#[allow(clippy::cast_possible_truncation)] // The low 32 bits hold the corner.
-pub(crate) fn entry_corner(e: u64) -> u32 {
-    e as u32
-}
-
-/// The face that contains corner `c`.
-pub(crate) fn face_of_corner(face_starts: &[u32], c: u32) -> u32 {
-    crate::mesh::to_u32(face_starts.partition_point(|&s| s <= c) - 1)
-}
-
 struct EdgeClasses {
     num_edges: usize,
     boundary: Vec<[u32; 2]>,
@@ -679,7 +560,7 @@ struct EdgeClasses {
 }
 
 fn classify_edges(mesh: &PolyMesh, table: &EdgeTable) -> EdgeClasses {
-    let cp = &mesh.corner_positions;
+    let cp = mesh.corner_positions();
     let mut out = EdgeClasses {
         num_edges: 0,
         boundary: Vec::new(),
@@ -707,143 +588,20 @@ fn classify_edges(mesh: &PolyMesh, table: &EdgeTable) -> EdgeClasses {
     out
 }
 
-/// Minimal union-find (disjoint-set forest) with path halving and union by rank.
-pub(crate) struct UnionFind {
-    parent: Vec<u32>,
-    rank: Vec<u8>,
-}
-
-impl UnionFind {
-    pub(crate) fn new(n: usize) -> Self {
-        Self {
-            parent: (0..crate::mesh::to_u32(n)).collect(),
-            rank: vec![0; n],
-        }
-    }
-
-    pub(crate) fn find(&mut self, mut x: u32) -> u32 {
-        while self.parent[x as usize] != x {
-            let p = self.parent[x as usize];
-            let gp = self.parent[p as usize];
-            self.parent[x as usize] = gp;
-            x = gp;
-        }
-        x
-    }
-
-    pub(crate) fn union(&mut self, a: u32, b: u32) {
-        let (ra, rb) = (self.find(a), self.find(b));
-        if ra == rb {
-            return;
-        }
-        let (ka, kb) = (self.rank[ra as usize], self.rank[rb as usize]);
-        if ka < kb {
-            self.parent[ra as usize] = rb;
-        } else {
-            self.parent[rb as usize] = ra;
-            if ka == kb {
-                self.rank[ra as usize] += 1;
-            }
-        }
-    }
-}
-
-/// The fans ("wedges") of the corners: a union-find over corners in which two corners at the
-/// same vertex are joined when their faces share an edge at that vertex.
-pub(crate) struct Wedges {
-    uf: UnionFind,
-}
-
-impl Wedges {
-    pub(crate) fn new(mesh: &PolyMesh, table: &EdgeTable) -> Self {
-        Self::from_faces(&mesh.corner_positions, table)
-    }
-
-    pub(crate) fn from_faces(corners: &[u32], table: &EdgeTable) -> Self {
-        let mut uf = UnionFind::new(corners.len());
-        table.for_each_edge(|v, _, sides| {
-            // The corners of this edge's sides at `v` form one fan, and so do those at `w`.
-            let (mut first_v, mut first_w) = (None, None);
-            for &e in sides {
-                let c = entry_corner(e);
-                let n = table.next[c as usize];
-                let (cv, cw) = if corners[c as usize] == v {
-                    (c, n)
-                } else {
-                    (n, c)
-                };
-                match first_v {
-                    None => first_v = Some(cv),
-                    Some(f) => uf.union(f, cv),
-                }
-                match first_w {
-                    None => first_w = Some(cw),
-                    Some(f) => uf.union(f, cw),
-                }
-            }
-        });
-        // A self-loop side joins its two corners, which sit at the same vertex.
-        for (c, &n) in table.next.iter().enumerate() {
-            if corners[c] == corners[n as usize] {
-                uf.union(crate::mesh::to_u32(c), n);
-            }
-        }
-        Self { uf }
-    }
-
-    pub(crate) fn root(&mut self, corner: u32) -> u32 {
-        self.uf.find(corner)
-    }
-
-    /// The number of distinct fans at each vertex.
-    pub(crate) fn fan_counts(&mut self, mesh: &PolyMesh) -> Vec<u32> {
-        fan_counts_of(&mut self.uf, mesh.num_vertices(), &mesh.corner_positions)
-    }
-}
-
-/// Counts the distinct union-find roots among the corners of each vertex. The first root of
-/// each vertex is kept in an array; the rare further roots are collected as (vertex, root)
-/// pairs and deduplicated by sorting, so no list per vertex is built.
-fn fan_counts_of(uf: &mut UnionFind, num_vertices: usize, corners: &[u32]) -> Vec<u32> {
-    let mut first = vec![u32::MAX; num_vertices];
-    let mut counts = vec![0u32; num_vertices];
-    let mut extra: Vec<u64> = Vec::new();
-    for (c, &v) in corners.iter().enumerate() {
-        let r = uf.find(crate::mesh::to_u32(c));
-        let slot = &mut first[v as usize];
-        if *slot == u32::MAX {
-            *slot = r;
-            counts[v as usize] = 1;
-        } else if *slot != r {
-            extra.push((u64::from(v) << 32) | u64::from(r));
-        }
-    }
-    // Vertices with more than one fan are rare: count their other roots exactly.
-    extra.sort_unstable();
-    extra.dedup();
-    for e in extra {
-        counts[(e >> 32) as usize] += 1;
-    }
-    counts
-}
-
 fn non_manifold_vertices_from(
     mesh: &PolyMesh,
     edges: &EdgeClasses,
     wedges: &mut Wedges,
 ) -> Vec<u32> {
-    let counts = wedges.fan_counts(mesh);
-    let mut bad = vec![false; mesh.num_vertices()];
-    for (v, &n) in counts.iter().enumerate() {
-        bad[v] = n > 1;
-    }
+    let counts = wedges.fan_counts(mesh.num_vertices(), mesh.corner_positions());
+    let mut bad: Vec<bool> = counts.iter().map(|&n| n > 1).collect();
     for &[a, b] in &edges.non_manifold {
         bad[a as usize] = true;
         bad[b as usize] = true;
     }
     (0..mesh.num_vertices())
         .filter(|&v| bad[v])
-        .map(crate::mesh::to_u32)
+        .map(idx)
         .collect()
 }
 
@@ -857,8 +615,53 @@ struct BoundarySide {
     fan_b: u32,
 }
 
+/// Lists of side indices grouped by a key (a fan or a vertex), each list ascending, with a
+/// cursor per list that skips sides already used: finding the first unused side of a list
+/// costs O(log n) plus the used sides skipped, each skipped once.
+struct SideLists {
+    /// `(key << 32) | side`, sorted.
+    entries: Vec<u64>,
+    /// Per entry that starts a list: the position of the list's first possibly unused entry.
+    cursor: Vec<u32>,
+}
+
+impl SideLists {
+    fn new(mut entries: Vec<u64>) -> Self {
+        entries.sort_unstable();
+        let cursor = (0..idx(entries.len())).collect();
+        Self { entries, cursor }
+    }
+
+    /// The lowest unused side in the list of `key`.
+    fn first_unused(&mut self, key: u32, used: &[bool]) -> Option<usize> {
+        let k = u64::from(key);
+        let start = self.entries.partition_point(|&e| e >> 32 < k);
+        if self.entries.get(start).is_none_or(|&e| e >> 32 != k) {
+            return None;
+        }
+        let mut i = self.cursor[start] as usize;
+        while let Some(&e) = self.entries.get(i) {
+            if e >> 32 != k {
+                break;
+            }
+            let side = entry_corner(e) as usize;
+            if !used[side] {
+                self.cursor[start] = idx(i);
+                return Some(side);
+            }
+            i += 1;
+        }
+        self.cursor[start] = idx(i);
+        None
+    }
+}
+
+/// Chains the boundary sides into loops (see the module docs). At each vertex the next side
+/// is, in order of preference: an unused side leaving the vertex in the fan we arrived in, one
+/// arriving in that fan (a misoriented neighbour), one leaving in another fan, one arriving in
+/// another fan; among equals the lowest side. O(B log B) for B boundary sides.
 fn boundary_loops_from(mesh: &PolyMesh, table: &EdgeTable, wedges: &mut Wedges) -> Vec<Vec<u32>> {
-    let cp = &mesh.corner_positions;
+    let cp = mesh.corner_positions();
     let mut sides: Vec<BoundarySide> = Vec::new();
     table.for_each_edge(|_, _, s| {
         if s.len() == 1 {
@@ -875,25 +678,20 @@ fn boundary_loops_from(mesh: &PolyMesh, table: &EdgeTable, wedges: &mut Wedges) 
     if sides.is_empty() {
         return Vec::new();
     }
-    // Boundary sides incident to each vertex, as CSR.
-    let nv = mesh.num_vertices();
-    let mut inc_start = vec![0u32; nv + 1];
-    for s in &sides {
-        inc_start[s.a as usize + 1] += 1;
-        inc_start[s.b as usize + 1] += 1;
-    }
-    for v in 0..nv {
-        inc_start[v + 1] += inc_start[v];
-    }
-    let mut fill = inc_start.clone();
-    let mut inc = vec![0u32; 2 * sides.len()];
-    for (i, s) in sides.iter().enumerate() {
-        for v in [s.a, s.b] {
-            inc[fill[v as usize] as usize] = crate::mesh::to_u32(i);
-            fill[v as usize] += 1;
-        }
-    }
-    drop(fill);
+    let keyed = |key: fn(&BoundarySide) -> u32| {
+        SideLists::new(
+            sides
+                .iter()
+                .enumerate()
+                .map(|(i, s)| (u64::from(key(s)) << 32) | i as u64)
+                .collect(),
+        )
+    };
+    // A fan's root is a corner at the fan's vertex, so a fan key also fixes the vertex.
+    let mut out_of_fan = keyed(|s| s.fan_a);
+    let mut into_fan = keyed(|s| s.fan_b);
+    let mut out_of_vertex = keyed(|s| s.a);
+    let mut into_vertex = keyed(|s| s.b);
 
     let mut used = vec![false; sides.len()];
     let mut loops = Vec::new();
@@ -908,43 +706,27 @@ fn boundary_loops_from(mesh: &PolyMesh, table: &EdgeTable, wedges: &mut Wedges) 
         loop {
             // Continue in the fan we arrived in, along the face direction; that closes the loop
             // when it leads back to the first side.
-            let candidates =
-                &inc[inc_start[cur as usize] as usize..inc_start[cur as usize + 1] as usize];
             if start.a == cur && start.fan_a == fan {
                 break;
             }
-            let mut best: Option<(u8, usize)> = None;
-            for &i in candidates {
-                let i = i as usize;
-                if used[i] {
-                    continue;
-                }
-                let s = sides[i];
-                let forward = s.a == cur;
-                let same_fan = if forward {
-                    s.fan_a == fan
-                } else {
-                    s.fan_b == fan
-                };
-                let rank = match (same_fan, forward) {
-                    (true, true) => 0,
-                    (true, false) => 1,
-                    (false, true) => 2,
-                    (false, false) => 3,
-                };
-                if best.is_none_or(|(r, _)| rank < r) {
-                    best = Some((rank, i));
-                }
-            }
-            let next = match best {
-                Some((rank, i)) if rank <= 1 || cur != start.a => i,
+            let same_fan = out_of_fan
+                .first_unused(fan, &used)
+                .or_else(|| into_fan.first_unused(fan, &used));
+            let next = match same_fan {
+                Some(i) => i,
                 // Back at the start vertex without a continuation in the same fan: close.
-                _ if cur == start.a => break,
-                // A dead end (only in broken boundaries): end the chain here.
-                _ => {
-                    verts.push(cur);
-                    break;
-                }
+                None if cur == start.a => break,
+                None => match out_of_vertex
+                    .first_unused(cur, &used)
+                    .or_else(|| into_vertex.first_unused(cur, &used))
+                {
+                    Some(i) => i,
+                    // A dead end (only in broken boundaries): end the chain here.
+                    None => {
+                        verts.push(cur);
+                        break;
+                    }
+                },
             };
             used[next] = true;
             verts.push(cur);
@@ -1091,12 +873,102 @@ mod tests {
         assert_eq!(duplicate_faces(&m), vec![1, 2, 5]);
     }
 
+    fn canon(f: &[u32]) -> Vec<u32> {
+        cycle(f, canonical_reading(f)).collect()
+    }
+
+    /// All 2k readings of a cycle, by brute force.
+    fn brute_canon(f: &[u32]) -> Vec<u32> {
+        let k = f.len();
+        (0..k)
+            .flat_map(|s| [(s, true), (s, false)])
+            .map(|r| cycle(f, r).collect::<Vec<u32>>())
+            .min()
+            .unwrap_or_default()
+    }
+
     #[test]
     fn canonical_reading_handles_repeated_minimum() {
-        let canon = |f: &[u32]| canonical_iter(f, canonical_reading(f)).collect::<Vec<_>>();
         assert_eq!(canon(&[3, 0, 5, 0, 4, 9]), [0, 3, 9, 4, 0, 5]);
         assert_eq!(canon(&[0, 5, 3, 9, 4, 0]), [0, 0, 4, 9, 3, 5]);
         assert_eq!(canon(&[2, 1, 0]), [0, 1, 2]);
+        assert_eq!(canon(&[1, 1, 1]), [1, 1, 1]);
+        assert_eq!(canon(&[1, 0, 1, 0]), [0, 1, 0, 1]);
+    }
+
+    proptest::proptest! {
+        /// The linear-time canonical reading equals the smallest of all 2k readings.
+        #[test]
+        fn canonical_reading_is_the_least_reading(
+            f in proptest::collection::vec(0u32..4, 1..24),
+        ) {
+            proptest::prop_assert_eq!(canon(&f), brute_canon(&f));
+        }
+    }
+
+    /// The review's reproduction: `f` with three vertices and then 40 000 corners on the
+    /// smallest vertex made the canonical-rotation search quadratic (11 s for an 80 KB file).
+    /// Each face is now canonicalised once in linear time.
+    #[test]
+    fn face_repeating_its_smallest_vertex_is_linear_not_quadratic() {
+        let mut big = vec![1u32, 2, 3];
+        big.extend(std::iter::repeat_n(0, 40_000));
+        let mut rotated = big.clone();
+        rotated.rotate_left(7_000);
+        rotated.reverse();
+        let m = mesh(4, &[&big, &rotated, &[0, 1, 2]]);
+        assert_eq!(duplicate_faces(&m), vec![1]);
+        let r = analyze(&m);
+        assert_eq!(r.duplicate_faces, vec![1]);
+        assert_eq!(r.repeated_vertex_faces, vec![0, 1]);
+        assert!(!r.is_watertight);
+        assert_eq!(r.genus, None);
+        let mut expected = vec![0u32; 40_000];
+        expected.extend([1, 2, 3]);
+        assert_eq!(canon(&big), expected);
+    }
+
+    /// A vertex on many boundary sides (a bowtie of many triangles) made loop chaining scan
+    /// all sides at the vertex on every visit; the per-fan lists make it O(B log B).
+    #[test]
+    fn vertex_on_many_boundary_edges_chains_in_n_log_n() {
+        let n = 20_000u32;
+        let faces: Vec<Vec<u32>> = (0..n).map(|i| vec![0, 1 + 2 * i, 2 + 2 * i]).collect();
+        let refs: Vec<&[u32]> = faces.iter().map(Vec::as_slice).collect();
+        let m = mesh(1 + 2 * n as usize, &refs);
+        let loops = boundary_loops(&m);
+        assert_eq!(loops.len(), n as usize);
+        for (i, l) in loops.iter().enumerate() {
+            let i = u32::try_from(i).unwrap();
+            assert_eq!(l, &[0, 1 + 2 * i, 2 + 2 * i]);
+        }
+        assert_eq!(non_manifold_vertices(&m), vec![0]);
+        assert_eq!(vertex_fan_counts(&m)[0], n);
+    }
+
+    /// `f 1 2 1 3` and `f 1 1 1` pass the edge tests (every edge used twice in opposite
+    /// directions, or no edges at all) but bound nothing: not watertight, no genus.
+    #[test]
+    fn face_repeating_a_vertex_is_not_watertight() {
+        for face in [&[0u32, 1, 0, 2][..], &[0, 0, 0]] {
+            let r = analyze(&mesh(3, &[face]));
+            assert!(r.is_closed && r.is_oriented, "{face:?}");
+            assert!(!r.is_watertight, "{face:?}");
+            assert_eq!(r.genus, None, "{face:?}");
+            assert_eq!(r.repeated_vertex_faces, vec![0]);
+            assert!(!is_watertight(&mesh(3, &[face])));
+        }
+    }
+
+    #[test]
+    fn mesh_without_faces_is_not_watertight() {
+        let r = analyze(&PolyMesh::new());
+        assert!(r.is_closed && r.is_manifold && r.is_oriented);
+        assert!(!r.is_watertight);
+        assert!(!is_watertight(&PolyMesh::new()));
+        let points_only =
+            PolyMesh::from_polygons(vec![luxel_math::Point3::ZERO; 4], &[] as &[[u32; 3]]).unwrap();
+        assert!(!analyze(&points_only).is_watertight);
     }
 
     #[test]
@@ -1118,7 +990,8 @@ mod tests {
         assert_eq!(r.num_faces, 0);
         assert_eq!(r.euler_characteristic, 0);
         assert_eq!(r.bbox, None);
+        // χ = 0 with no components: genus (2·0 − 0 − 0) / 2.
         assert_eq!(r.genus, Some(0));
-        assert!(r.is_watertight);
+        assert!(!r.is_watertight);
     }
 }

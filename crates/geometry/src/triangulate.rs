@@ -37,7 +37,7 @@
 use luxel_math::{Point3d, Vector3d};
 
 use crate::measure::polygon_vector_area;
-use crate::mesh::{to_u32, FaceRange, PolyMesh};
+use crate::mesh::{checked_u32, idx, Attribute, FaceRange, MeshError, PolyMesh, PolyMeshParts};
 
 /// Splits every face of `mesh` into triangles by ear clipping (see the module docs); a face
 /// with `n` corners becomes `n − 2` triangles, consecutive in face order.
@@ -46,55 +46,35 @@ use crate::mesh::{to_u32, FaceRange, PolyMesh};
 /// (objects, groups, smoothing groups, materials) are remapped to the new face indices, and
 /// positions, attributes, lines, points and material libraries are copied unchanged.
 /// Triangles are kept as they are.
-#[must_use]
-pub fn triangulate(mesh: &PolyMesh) -> PolyMesh {
+///
+/// # Errors
+/// [`MeshError::TooLarge`] when the triangles would have more than
+/// [`MAX_ELEMENTS`](crate::MAX_ELEMENTS) corners (a face of `n` corners becomes `3(n − 2)`).
+pub fn triangulate(mesh: &PolyMesh) -> Result<PolyMesh, MeshError> {
     let nf = mesh.num_faces();
     // First new face of each old face.
     let mut first_triangle = Vec::with_capacity(nf + 1);
-    let mut total = 0u32;
-    first_triangle.push(0);
-    for w in mesh.face_starts.windows(2) {
-        total += (w[1] - w[0]).saturating_sub(2);
-        first_triangle.push(total);
+    let mut total = 0usize;
+    first_triangle.push(0u32);
+    for w in mesh.face_starts().windows(2) {
+        total += (w[1] - w[0]) as usize - 2;
+        first_triangle.push(checked_u32(total, "triangles")?);
     }
-    let nt = total as usize;
+    let nt = total;
+    checked_u32(3 * nt, "corners")?;
     let remap = |ranges: &[FaceRange]| -> Vec<FaceRange> {
         ranges
             .iter()
             .map(|r| FaceRange {
                 name: r.name.clone(),
-                start: first_triangle[(r.start as usize).min(nf)],
+                start: first_triangle[r.start as usize],
             })
             .collect()
     };
-    let mut out = PolyMesh {
-        positions: mesh.positions.clone(),
-        weights: mesh.weights.clone(),
-        colors: mesh.colors.clone(),
-        alphas: mesh.alphas.clone(),
-        uvs: mesh.uvs.clone(),
-        normals: mesh.normals.clone(),
-        face_starts: (0..=nt).map(|t| to_u32(3 * t)).collect(),
-        corner_positions: Vec::with_capacity(3 * nt),
-        corner_uvs: Vec::with_capacity(if mesh.corner_uvs.is_empty() {
-            0
-        } else {
-            3 * nt
-        }),
-        corner_normals: Vec::with_capacity(if mesh.corner_normals.is_empty() {
-            0
-        } else {
-            3 * nt
-        }),
-        line_starts: mesh.line_starts.clone(),
-        line_vertices: mesh.line_vertices.clone(),
-        points: mesh.points.clone(),
-        objects: remap(&mesh.objects),
-        groups: remap(&mesh.groups),
-        smoothing_groups: remap(&mesh.smoothing_groups),
-        materials: remap(&mesh.materials),
-        material_libs: mesh.material_libs.clone(),
-    };
+    let src = mesh.clone().into_parts();
+    let mut corner_positions = Vec::with_capacity(3 * nt);
+    let mut uv_indices = per_corner(&src.uvs).map(|_| Vec::with_capacity(3 * nt));
+    let mut normal_indices = per_corner(&src.normals).map(|_| Vec::with_capacity(3 * nt));
 
     let mut clipper = EarClipper::default();
     let mut points: Vec<Point3d> = Vec::new();
@@ -110,21 +90,48 @@ pub fn triangulate(mesh: &PolyMesh) -> PolyMesh {
             points.extend(mesh.face_points(f).map(luxel_math::Point3::as_f64));
             clipper.run(&points, &mut triangles);
         }
-        debug_assert_eq!(triangles.len(), corners.len().saturating_sub(2));
+        debug_assert_eq!(triangles.len(), corners.len() - 2);
         for t in &triangles {
             for &local in t {
                 let c = start + local;
-                out.corner_positions.push(mesh.corner_positions[c]);
-                if !mesh.corner_uvs.is_empty() {
-                    out.corner_uvs.push(mesh.corner_uvs[c]);
+                corner_positions.push(src.corner_positions[c]);
+                if let (Some(out), Some(inp)) = (&mut uv_indices, per_corner(&src.uvs)) {
+                    out.push(inp[c]);
                 }
-                if !mesh.corner_normals.is_empty() {
-                    out.corner_normals.push(mesh.corner_normals[c]);
+                if let (Some(out), Some(inp)) = (&mut normal_indices, per_corner(&src.normals)) {
+                    out.push(inp[c]);
                 }
             }
         }
     }
-    out
+    fn with_indices<T>(a: Attribute<T>, new: Option<Vec<u32>>) -> Attribute<T> {
+        match (a, new) {
+            (Attribute::PerCorner { values, .. }, Some(indices)) => {
+                Attribute::PerCorner { values, indices }
+            }
+            (a, _) => a,
+        }
+    }
+    let parts = PolyMeshParts {
+        face_starts: (0..=nt).map(|t| idx(3 * t)).collect(),
+        corner_positions,
+        objects: remap(mesh.objects()),
+        groups: remap(mesh.groups()),
+        smoothing_groups: remap(mesh.smoothing_groups()),
+        materials: remap(mesh.materials()),
+        uvs: with_indices(src.uvs, uv_indices),
+        normals: with_indices(src.normals, normal_indices),
+        ..src
+    };
+    Ok(PolyMesh::from_parts_unchecked(parts))
+}
+
+/// The corner indices of a per-corner attribute.
+fn per_corner<T>(a: &Attribute<T>) -> Option<&[u32]> {
+    match a {
+        Attribute::PerCorner { indices, .. } => Some(indices),
+        _ => None,
+    }
 }
 
 /// Triangulates one polygon given by its corners in order: `n − 2` triangles of corner
@@ -340,14 +347,7 @@ mod tests {
     }
 
     fn l_shape() -> Vec<Point3d> {
-        planar(&[
-            [0.0, 0.0],
-            [2.0, 0.0],
-            [2.0, 1.0],
-            [1.0, 1.0],
-            [1.0, 2.0],
-            [0.0, 2.0],
-        ])
+        crate::shapes::l_polygon().to_vec()
     }
 
     #[test]
@@ -462,46 +462,36 @@ mod tests {
             .map(|p| p.as_f32())
             .chain([Point3::new(3.0, 0.0, 0.0), Point3::new(3.0, 1.0, 0.0)])
             .collect();
-        let mut m = PolyMesh::new();
-        m.positions = positions;
-        m.uvs = vec![luxel_math::Point2::new(0.0, 0.0); 20];
-        m.corner_uvs = Vec::new();
-        m.push_face(&[1, 6, 7, 2]);
-        m.push_face(&[0, 1, 2, 3, 4, 5]);
-        m.push_face(&[1, 6, 2]);
-        m.corner_uvs = (0..13).collect();
-        m.groups = vec![
-            FaceRange {
-                name: "a".into(),
-                start: 0,
-            },
-            FaceRange {
-                name: "b".into(),
-                start: 1,
-            },
-            FaceRange {
-                name: "c".into(),
-                start: 2,
-            },
-        ];
-        m.materials = vec![FaceRange {
-            name: "m".into(),
-            start: 3,
-        }];
-        m.points = vec![3];
-        m.validate().unwrap();
-        let t = triangulate(&m);
-        t.validate().unwrap();
+        let mut p = PolyMeshParts {
+            positions,
+            ..PolyMeshParts::default()
+        };
+        p.push_face(&[1, 6, 7, 2]);
+        p.push_face(&[0, 1, 2, 3, 4, 5]);
+        p.push_face(&[1, 6, 2]);
+        p.uvs = Attribute::PerCorner {
+            values: vec![luxel_math::Point2::new(0.0, 0.0); 20],
+            indices: (0..13).collect(),
+        };
+        let range = |name: &str, start| FaceRange {
+            name: name.into(),
+            start,
+        };
+        p.groups = vec![range("a", 0), range("b", 1), range("c", 2)];
+        p.materials = vec![range("m", 3)];
+        p.points = vec![3];
+        let m = PolyMesh::from_parts(p).unwrap();
+        let t = triangulate(&m).unwrap();
         assert_eq!(t.num_faces(), 2 + 4 + 1);
         assert!(t.is_triangle_mesh());
-        let starts: Vec<u32> = t.groups.iter().map(|g| g.start).collect();
+        let starts: Vec<u32> = t.groups().iter().map(|g| g.start).collect();
         assert_eq!(starts, vec![0, 2, 6]);
-        assert_eq!(t.materials[0].start, 7);
-        assert_eq!(t.points, vec![3]);
+        assert_eq!(t.materials()[0].start, 7);
+        assert_eq!(t.points(), &[3]);
         // Every new corner carries the uv index of the corner it came from.
-        for (c, &p) in t.corner_positions.iter().enumerate() {
-            let uv = t.corner_uvs[c] as usize;
-            assert_eq!(m.corner_positions[uv], p);
+        for (c, &p) in t.corner_positions().iter().enumerate() {
+            let uv = t.corner_uv_index(c).unwrap() as usize;
+            assert_eq!(m.corner_positions()[uv], p);
         }
         let area: f64 = (0..t.num_faces())
             .map(|f| crate::measure::face_area(&t, f))

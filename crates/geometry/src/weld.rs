@@ -9,24 +9,28 @@
 //! does not chain: every vertex is within `eps` of its representative, so a cluster is at most
 //! `2 eps` across, and a row of points spaced a little under `eps` merges in pairs rather than
 //! collapsing into one point. With `eps = 0` exactly equal positions merge (`-0.0` equals
-//! `0.0`). Positions with a NaN or infinite coordinate never merge.
+//! `0.0`). (A [`PolyMesh`] holds only finite positions; [`weld_positions`] on a raw slice
+//! never merges a position with a NaN or infinite coordinate.)
 //!
 //! Candidates are found with a uniform hash grid of cell size `2 eps`: the representatives
-//! within `eps` of a point lie in the 2 × 2 × 2 cells nearest to it. With `eps = 0` positions
-//! are sorted instead. Both take about linear time for meshes whose vertices are not crowded
-//! within `eps`.
+//! within `eps` of a point lie in the 2 × 2 × 2 cells nearest to it. Cell keys are exact
+//! (`floor(x / 2 eps)` kept as a float, never saturated), so the cell stays `2 eps` wide for
+//! any `eps`, and a cell holds a bounded number of representatives because they are more than
+//! `eps` apart: the weld takes linear expected time for every input, whatever `eps` (a tiny
+//! one, `1e-30`, included) and however crowded the points. With `eps = 0` positions are sorted
+//! instead (O(n log n)).
 //!
 //! # What happens to the elements
 //! The welded mesh keeps one position per representative, in index order (unreferenced
-//! positions stay, unless merged); per-vertex weights, colours and alphas are the
-//! representative's. Corners, line vertices and points are remapped. In each face, runs of
+//! positions stay, unless merged); per-vertex weights, colours and alphas, and per-vertex uvs
+//! and normals, are the representative's. Corners, line vertices and points are remapped. In each face, runs of
 //! corners that now share a position collapse to their first corner (also across the wrap from
 //! the last corner to the first), and faces left with fewer than 3 corners are removed, with
 //! the face ranges remapped; a face that merely repeats a position at non-adjacent corners is
 //! kept, and faces that became copies of each other are kept (see
 //! [`crate::topology::duplicate_faces`]). In lines, consecutive repeats collapse and lines
-//! left with fewer than 2 vertices are removed. Texture coordinates and normals are not
-//! welded.
+//! left with fewer than 2 vertices are removed. Per-corner texture coordinates and normals
+//! keep their values and follow their corners.
 //!
 //! # Example
 //! ```
@@ -50,11 +54,11 @@
 //! ```
 
 use std::collections::HashMap;
-use std::hash::{BuildHasherDefault, Hasher};
+use std::hash::{BuildHasher, Hasher};
 
 use luxel_math::Point3;
 
-use crate::mesh::{to_u32, FaceRange, PolyMesh};
+use crate::mesh::{idx, Attribute, FaceRange, PolyMesh, PolyMeshParts, MAX_ELEMENTS};
 
 /// Why [`weld`] refused to run.
 #[derive(Clone, Debug, PartialEq, thiserror::Error)]
@@ -66,15 +70,27 @@ pub enum WeldError {
         /// The distance given.
         eps: f32,
     },
+    /// More points than 32-bit indices can address.
+    #[error(
+        "cannot weld {count} points: at most {} (32-bit indices)",
+        MAX_ELEMENTS
+    )]
+    TooManyPoints {
+        /// How many were given.
+        count: usize,
+    },
 }
 
 /// Merges positions within `eps` of each other (see the module docs for the rule and what
 /// happens to faces, lines and points).
 ///
+/// Takes O(n log n) time for `eps = 0` and expected linear time otherwise (see the module
+/// docs), and linear memory.
+///
 /// # Errors
 /// [`WeldError::InvalidDistance`] when `eps` is negative, NaN or infinite.
 pub fn weld(mesh: &PolyMesh, eps: f32) -> Result<PolyMesh, WeldError> {
-    let rep = weld_positions(&mesh.positions, eps)?;
+    let rep = weld_positions(mesh.positions(), eps)?;
 
     // New index of each representative; merged vertices take their representative's.
     let nv = mesh.num_vertices();
@@ -82,89 +98,93 @@ pub fn weld(mesh: &PolyMesh, eps: f32) -> Result<PolyMesh, WeldError> {
     let mut kept = Vec::new();
     for v in 0..nv {
         if rep[v] as usize == v {
-            new_index[v] = to_u32(kept.len());
+            new_index[v] = idx(kept.len());
             kept.push(v);
         } else {
             new_index[v] = new_index[rep[v] as usize];
         }
     }
-    let pick = |attr: &[_]| -> Vec<_> {
-        if attr.is_empty() {
-            Vec::new()
-        } else {
-            kept.iter().map(|&v| attr[v]).collect()
-        }
+    let pick = |attr: Option<&[f32]>| attr.map(|a| kept.iter().map(|&v| a[v]).collect());
+    let mut out = PolyMeshParts {
+        positions: kept.iter().map(|&v| mesh.positions()[v]).collect(),
+        weights: pick(mesh.weights()),
+        alphas: pick(mesh.alphas()),
+        colors: mesh.colors().map(|c| kept.iter().map(|&v| c[v]).collect()),
+        material_libs: mesh.material_libs().to_vec(),
+        points: mesh
+            .points()
+            .iter()
+            .map(|&v| new_index[v as usize])
+            .collect(),
+        ..PolyMeshParts::default()
     };
-    let mut out = PolyMesh::new();
-    out.positions = kept.iter().map(|&v| mesh.positions[v]).collect();
-    out.weights = pick(&mesh.weights);
-    out.alphas = pick(&mesh.alphas);
-    out.colors = if mesh.colors.is_empty() {
-        Vec::new()
-    } else {
-        kept.iter().map(|&v| mesh.colors[v]).collect()
-    };
-    out.uvs.clone_from(&mesh.uvs);
-    out.normals.clone_from(&mesh.normals);
-    out.material_libs.clone_from(&mesh.material_libs);
-    out.points = mesh.points.iter().map(|&v| new_index[v as usize]).collect();
+    // Per-vertex uvs and normals follow their representative; per-corner ones their corner.
+    let (uv_values, mut uv_indices) =
+        split_attribute(mesh.uvs(), |v| kept.iter().map(|&k| v[k]).collect());
+    let (normal_values, mut normal_indices) =
+        split_attribute(mesh.normals(), |v| kept.iter().map(|&k| v[k]).collect());
+    let uv_in = corner_indices(mesh.uvs());
+    let normal_in = corner_indices(mesh.normals());
 
     // Faces: collapse runs of corners on one position, drop faces with < 3 corners.
-    let has_uv = !mesh.corner_uvs.is_empty();
-    let has_n = !mesh.corner_normals.is_empty();
     out.corner_positions.reserve(mesh.num_corners());
     let nf = mesh.num_faces();
     // New index of each old face (the number of faces kept before it).
     let mut faces_before = Vec::with_capacity(nf + 1);
     faces_before.push(0u32);
+    let cp = &mut out.corner_positions;
     for f in 0..nf {
-        let begin = out.corner_positions.len();
+        let begin = cp.len();
         for c in mesh.face_corners(f) {
-            let p = new_index[mesh.corner_positions[c] as usize];
-            if out.corner_positions.len() > begin && out.corner_positions.last() == Some(&p) {
+            let p = new_index[mesh.corner_positions()[c] as usize];
+            if cp.len() > begin && cp.last() == Some(&p) {
                 continue;
             }
-            out.corner_positions.push(p);
-            if has_uv {
-                out.corner_uvs.push(mesh.corner_uvs[c]);
+            cp.push(p);
+            if let (Some(o), Some(i)) = (&mut uv_indices, uv_in) {
+                o.push(i[c]);
             }
-            if has_n {
-                out.corner_normals.push(mesh.corner_normals[c]);
-            }
-        }
-        while out.corner_positions.len() > begin + 1
-            && out.corner_positions.last() == out.corner_positions.get(begin)
-        {
-            out.corner_positions.pop();
-            if has_uv {
-                out.corner_uvs.pop();
-            }
-            if has_n {
-                out.corner_normals.pop();
+            if let (Some(o), Some(i)) = (&mut normal_indices, normal_in) {
+                o.push(i[c]);
             }
         }
-        if out.corner_positions.len() - begin < 3 {
-            out.corner_positions.truncate(begin);
-            out.corner_uvs.truncate(if has_uv { begin } else { 0 });
-            out.corner_normals.truncate(if has_n { begin } else { 0 });
+        while cp.len() > begin + 1 && cp.last() == cp.get(begin) {
+            cp.pop();
+            if let Some(o) = &mut uv_indices {
+                o.pop();
+            }
+            if let Some(o) = &mut normal_indices {
+                o.pop();
+            }
+        }
+        if cp.len() - begin < 3 {
+            cp.truncate(begin);
+            if let Some(o) = &mut uv_indices {
+                o.truncate(begin);
+            }
+            if let Some(o) = &mut normal_indices {
+                o.truncate(begin);
+            }
         } else {
-            out.face_starts.push(to_u32(out.corner_positions.len()));
+            out.face_starts.push(idx(cp.len()));
         }
-        faces_before.push(to_u32(out.face_starts.len() - 1));
+        faces_before.push(idx(out.face_starts.len() - 1));
     }
     let remap = |ranges: &[FaceRange]| -> Vec<FaceRange> {
         ranges
             .iter()
             .map(|r| FaceRange {
                 name: r.name.clone(),
-                start: faces_before[(r.start as usize).min(nf)],
+                start: faces_before[r.start as usize],
             })
             .collect()
     };
-    out.objects = remap(&mesh.objects);
-    out.groups = remap(&mesh.groups);
-    out.smoothing_groups = remap(&mesh.smoothing_groups);
-    out.materials = remap(&mesh.materials);
+    out.objects = remap(mesh.objects());
+    out.groups = remap(mesh.groups());
+    out.smoothing_groups = remap(mesh.smoothing_groups());
+    out.materials = remap(mesh.materials());
+    out.uvs = join_attribute(mesh.uvs(), uv_values, uv_indices);
+    out.normals = join_attribute(mesh.normals(), normal_values, normal_indices);
 
     // Lines: collapse consecutive repeats, drop lines with < 2 vertices.
     for l in 0..mesh.num_lines() {
@@ -178,20 +198,64 @@ pub fn weld(mesh: &PolyMesh, eps: f32) -> Result<PolyMesh, WeldError> {
         if out.line_vertices.len() - begin < 2 {
             out.line_vertices.truncate(begin);
         } else {
-            out.line_starts.push(to_u32(out.line_vertices.len()));
+            out.line_starts.push(idx(out.line_vertices.len()));
         }
     }
-    Ok(out)
+    Ok(PolyMesh::from_parts_unchecked(out))
+}
+
+/// The values of an attribute for the welded mesh (per-vertex values picked by `pick`,
+/// per-corner values copied) and, for a per-corner attribute, an empty index list to fill.
+fn split_attribute<T: Clone>(
+    a: &Attribute<T>,
+    pick: impl Fn(&[T]) -> Vec<T>,
+) -> (Vec<T>, Option<Vec<u32>>) {
+    match a {
+        Attribute::None => (Vec::new(), None),
+        Attribute::PerVertex(v) => (pick(v), None),
+        Attribute::PerCorner { values, indices } => {
+            (values.clone(), Some(Vec::with_capacity(indices.len())))
+        }
+    }
+}
+
+fn corner_indices<T>(a: &Attribute<T>) -> Option<&[u32]> {
+    match a {
+        Attribute::PerCorner { indices, .. } => Some(indices),
+        _ => None,
+    }
+}
+
+fn join_attribute<T>(
+    like: &Attribute<T>,
+    values: Vec<T>,
+    indices: Option<Vec<u32>>,
+) -> Attribute<T> {
+    match (like, indices) {
+        (Attribute::None, _) => Attribute::None,
+        (Attribute::PerVertex(_), _) => Attribute::PerVertex(values),
+        (Attribute::PerCorner { .. }, indices) => Attribute::PerCorner {
+            values,
+            indices: indices.unwrap_or_default(),
+        },
+    }
 }
 
 /// For each position, the index of its representative (itself if it is one) under the rule of
-/// the module docs. Representatives satisfy `rep[r] == r`, and `rep[v] <= v`.
+/// the module docs. Representatives satisfy `rep[r] == r`, and `rep[v] <= v`. Positions with
+/// a NaN or infinite coordinate are their own representatives.
 ///
 /// # Errors
-/// [`WeldError::InvalidDistance`] when `eps` is negative, NaN or infinite.
+/// [`WeldError::InvalidDistance`] when `eps` is negative, NaN or infinite;
+/// [`WeldError::TooManyPoints`] for more than [`MAX_ELEMENTS`] points.
 pub fn weld_positions(positions: &[Point3], eps: f32) -> Result<Vec<u32>, WeldError> {
     if eps < 0.0 || !eps.is_finite() {
         return Err(WeldError::InvalidDistance { eps });
+    }
+    if positions.len() > MAX_ELEMENTS {
+        return Err(WeldError::TooManyPoints {
+            count: positions.len(),
+        });
     }
     if eps == 0.0 {
         Ok(exact_duplicates(positions))
@@ -204,12 +268,12 @@ pub fn weld_positions(positions: &[Point3], eps: f32) -> Result<Vec<u32>, WeldEr
 fn exact_duplicates(positions: &[Point3]) -> Vec<u32> {
     // Adding 0.0 turns -0.0 into +0.0, so both have one bit pattern.
     let key = |p: Point3| [p.x + 0.0, p.y + 0.0, p.z + 0.0].map(f32::to_bits);
-    let mut order: Vec<u32> = (0..to_u32(positions.len()))
+    let mut order: Vec<u32> = (0..idx(positions.len()))
         .filter(|&v| positions[v as usize].is_finite())
         .collect();
     // Stable by index within equal keys, so the first of each run is the lowest index.
     order.sort_by_key(|&v| (key(positions[v as usize]), v));
-    let mut rep: Vec<u32> = (0..to_u32(positions.len())).collect();
+    let mut rep: Vec<u32> = (0..idx(positions.len())).collect();
     let mut i = 0;
     while i < order.len() {
         let k = key(positions[order[i] as usize]);
@@ -224,52 +288,89 @@ fn exact_duplicates(positions: &[Point3]) -> Vec<u32> {
     rep
 }
 
+/// The grid cell of coordinate `y` on one axis: `floor(y / cell)`, kept as an `f64` (never
+/// converted to an integer, so no key saturates however small the cell), with `-0` made `+0`.
+#[inline]
+fn cell_key(y: f64, cell: f64) -> f64 {
+    (y / cell).floor() + 0.0
+}
+
+/// The next cell key after `k`: `k + 1` while keys are exact integers, else the next `f64`
+/// (beyond 2^53 consecutive keys are consecutive doubles).
+#[inline]
+fn next_key(k: f64) -> f64 {
+    let up = k + 1.0;
+    if up > k {
+        up
+    } else if k > 0.0 {
+        f64::from_bits(k.to_bits() + 1)
+    } else {
+        f64::from_bits(k.to_bits() - 1)
+    }
+}
+
 /// `eps > 0`: greedy representatives in index order, found through a hash grid of cell size
 /// `2 eps` whose cells hold linked lists of representatives.
+///
+/// Correctness: a representative `r` within `eps` of `p` satisfies `p - eps <= r <= p + eps`
+/// on each axis; rounding is monotone and `r` is representable, so the computed
+/// `p - eps <= r <= p + eps` still holds, and the monotone key function puts `r`'s cell
+/// between the keys of `p - eps` and `p + eps`, all of which are visited. Cost: since the cell
+/// is `2 eps` wide, those keys are 2 per axis (a few more only where `|p| / eps` is beyond
+/// 2^50 and rounding widens the range), and a cell holds at most a bounded number of
+/// representatives, because representatives are more than `eps` apart. So the weld takes
+/// linear time for any `eps`, including one far below the coordinates' precision (which
+/// earlier put every point into one saturated cell and took quadratic time).
+///
+/// Cell keys are hashed with a seed drawn per call (a folded multiply, as `foldhash` and
+/// `ahash` do), so crafted coordinates cannot force hash collisions; the result does not
+/// depend on the seed.
 fn grid_weld(positions: &[Point3], eps: f64) -> Vec<u32> {
     const END: u32 = u32::MAX;
-    let cell_size = 2.0 * eps;
+    let cell = 2.0 * eps;
     let eps2 = eps * eps;
-    #[allow(clippy::cast_possible_truncation)] // Saturating casts; far cells only cost time.
-    let cell = |x: f64| (x / cell_size).floor() as i64;
-    let mut heads: HashMap<(i64, i64, i64), u32, BuildHasherDefault<CellHasher>> =
-        HashMap::with_capacity_and_hasher(positions.len(), BuildHasherDefault::default());
+    let seed = CellSeed::new();
+    let mut heads: HashMap<[u64; 3], u32, CellSeed> =
+        HashMap::with_capacity_and_hasher(positions.len(), seed);
     let mut next_in_cell = vec![END; positions.len()];
-    let mut rep: Vec<u32> = (0..to_u32(positions.len())).collect();
+    let mut rep: Vec<u32> = (0..idx(positions.len())).collect();
     for (v, p) in positions.iter().enumerate() {
         let p = p.as_f64();
         if !p.is_finite() {
             continue;
         }
-        // The cells overlapping [p - eps, p + eps] on each axis: lo and lo + 1.
-        let lo = [p.x, p.y, p.z].map(|x| cell(x - eps));
+        let c = [p.x, p.y, p.z];
+        let lo = c.map(|x| cell_key(x - eps, cell));
+        let hi = c.map(|x| cell_key(x + eps, cell));
         let mut best = END;
-        for dz in 0..2 {
-            for dy in 0..2 {
-                for dx in 0..2 {
-                    let key = (
-                        lo[0].saturating_add(dx),
-                        lo[1].saturating_add(dy),
-                        lo[2].saturating_add(dz),
-                    );
-                    let Some(&head) = heads.get(&key) else {
-                        continue;
-                    };
-                    let mut r = head;
-                    while r != END {
-                        if r < best && positions[r as usize].as_f64().distance_squared(p) <= eps2 {
-                            best = r;
+        let mut kz = lo[2];
+        while kz <= hi[2] {
+            let mut ky = lo[1];
+            while ky <= hi[1] {
+                let mut kx = lo[0];
+                while kx <= hi[0] {
+                    if let Some(&head) = heads.get(&[kx.to_bits(), ky.to_bits(), kz.to_bits()]) {
+                        let mut r = head;
+                        while r != END {
+                            if r < best
+                                && positions[r as usize].as_f64().distance_squared(p) <= eps2
+                            {
+                                best = r;
+                            }
+                            r = next_in_cell[r as usize];
                         }
-                        r = next_in_cell[r as usize];
                     }
+                    kx = next_key(kx);
                 }
+                ky = next_key(ky);
             }
+            kz = next_key(kz);
         }
         if best == END {
-            let key = (cell(p.x), cell(p.y), cell(p.z));
+            let key = c.map(|x| cell_key(x, cell).to_bits());
             let head = heads.entry(key).or_insert(END);
             next_in_cell[v] = *head;
-            *head = to_u32(v);
+            *head = idx(v);
         } else {
             rep[v] = best;
         }
@@ -277,14 +378,46 @@ fn grid_weld(positions: &[Point3], eps: f64) -> Vec<u32> {
     rep
 }
 
-/// A fast hasher for grid cells (the multiply-rotate mix of rustc's `FxHasher`); cell keys are
-/// not attacker-chosen in a way that matters for a one-off weld.
-#[derive(Default)]
-struct CellHasher(u64);
+/// The hash of grid cells: a folded 64 x 64 -> 128-bit multiply over the key's words, keyed
+/// by a seed that std's `RandomState` draws per call.
+#[derive(Clone, Copy)]
+struct CellSeed([u64; 2]);
+
+impl CellSeed {
+    fn new() -> Self {
+        use std::hash::BuildHasher;
+        let s = std::collections::hash_map::RandomState::new();
+        Self([s.hash_one(0x5eed_u64), s.hash_one(0xce11_u64) | 1])
+    }
+}
+
+#[inline]
+fn folded_multiply(a: u64, b: u64) -> u64 {
+    let r = u128::from(a) * u128::from(b);
+    #[allow(clippy::cast_possible_truncation)] // the two halves, folded
+    let (lo, hi) = (r as u64, (r >> 64) as u64);
+    lo ^ hi
+}
+
+impl BuildHasher for CellSeed {
+    type Hasher = CellHasher;
+    fn build_hasher(&self) -> CellHasher {
+        CellHasher {
+            state: self.0[0],
+            key: self.0[1],
+        }
+    }
+}
+
+/// See [`CellSeed`].
+struct CellHasher {
+    state: u64,
+    key: u64,
+}
 
 impl Hasher for CellHasher {
     fn finish(&self) -> u64 {
-        self.0
+        folded_multiply(self.state, self.key)
     }
 
     fn write(&mut self, bytes: &[u8]) {
@@ -295,13 +428,8 @@ impl Hasher for CellHasher {
         }
     }
 
-    #[allow(clippy::cast_sign_loss)]
-    fn write_i64(&mut self, i: i64) {
-        self.write_u64(i as u64);
-    }
-
     fn write_u64(&mut self, i: u64) {
-        self.0 = (self.0.rotate_left(5) ^ i).wrapping_mul(0x51_7c_c1_b7_27_22_0a_95);
+        self.state = folded_multiply(self.state ^ i, self.key ^ 0x9e37_79b9_7f4a_7c15);
     }
 
     fn write_usize(&mut self, i: usize) {
@@ -338,7 +466,6 @@ mod tests {
         let m = split_quads(1e-4);
         assert_eq!(crate::topology::boundary_edges(&m).len(), 8);
         let w = weld(&m, 1e-3).unwrap();
-        w.validate().unwrap();
         assert_eq!(w.num_vertices(), 6);
         assert_eq!(w.face(1), &[1, 4, 5, 2]);
         assert_eq!(crate::topology::boundary_edges(&w).len(), 6);
@@ -397,39 +524,106 @@ mod tests {
             p(1.0, 0.0, 0.0),
             p(5.0, 5.0, 5.0),
         ];
-        let mut m = PolyMesh::from_polygons(
+        let mut parts = PolyMeshParts {
             positions,
-            &[vec![0u32, 1, 2], vec![0, 3, 4], vec![0, 1, 4, 2, 3]],
-        )
-        .unwrap();
-        m.corner_normals = (0..11).collect();
-        m.normals = vec![luxel_math::Normal3::ZERO; 11];
-        m.groups = vec![
-            FaceRange {
-                name: "a".into(),
-                start: 0,
-            },
-            FaceRange {
-                name: "b".into(),
-                start: 2,
-            },
-        ];
-        m.line_starts = vec![0, 2, 5];
-        m.line_vertices = vec![0, 3, 1, 4, 2];
-        m.points = vec![3, 5];
-        m.validate().unwrap();
+            ..PolyMeshParts::default()
+        };
+        for f in [&[0u32, 1, 2][..], &[0, 3, 4], &[0, 1, 4, 2, 3]] {
+            parts.push_face(f);
+        }
+        parts.normals = Attribute::PerCorner {
+            values: vec![luxel_math::Normal3::ZERO; 11],
+            indices: (0..11).collect(),
+        };
+        let range = |name: &str, start| FaceRange {
+            name: name.into(),
+            start,
+        };
+        parts.groups = vec![range("a", 0), range("b", 2)];
+        parts.push_line(&[0, 3]);
+        parts.push_line(&[1, 4, 2]);
+        parts.points = vec![3, 5];
+        let m = PolyMesh::from_parts(parts).unwrap();
         let w = weld(&m, 0.0).unwrap();
-        w.validate().unwrap();
         assert_eq!(w.num_vertices(), 4);
         // Face 1 collapses to an edge and goes; face 2 loses its doubled corners.
         assert_eq!(w.num_faces(), 2);
         assert_eq!(w.face(0), &[0, 1, 2]);
         assert_eq!(w.face(1), &[0, 1, 2]);
-        assert_eq!(&w.corner_normals[3..], &[6, 7, 9]);
-        assert_eq!(w.groups[1].start, 1);
+        let normal_indices: Vec<u32> = (3..6).map(|c| w.corner_normal_index(c).unwrap()).collect();
+        assert_eq!(normal_indices, vec![6, 7, 9]);
+        assert_eq!(w.groups()[1].start, 1);
         assert_eq!(w.num_lines(), 1);
         assert_eq!(w.line(0), &[1, 2]);
-        assert_eq!(w.points, vec![0, 3]);
-        assert_eq!(w.positions[3], p(5.0, 5.0, 5.0));
+        assert_eq!(w.points(), &[0, 3]);
+        assert_eq!(w.positions()[3], p(5.0, 5.0, 5.0));
+    }
+
+    /// Brute force of the rule in the module docs: in index order, each point joins the
+    /// lowest earlier representative within `eps`, else becomes one.
+    fn brute_force(points: &[Point3], eps: f32) -> Vec<u32> {
+        let eps2 = f64::from(eps) * f64::from(eps);
+        let mut rep: Vec<u32> = Vec::with_capacity(points.len());
+        for (v, q) in points.iter().enumerate() {
+            let r = (0..v)
+                .find(|&r| {
+                    rep[r] as usize == r
+                        && q.is_finite()
+                        && points[r].as_f64().distance_squared(q.as_f64()) <= eps2
+                })
+                .unwrap_or(v);
+            rep.push(idx(r));
+        }
+        rep
+    }
+
+    /// The review's reproduction: a 300 x 300 grid welded with eps = 1e-30 put every point
+    /// into one saturated grid cell and took 25 s. The keys no longer saturate: nothing
+    /// merges (the points are 1 apart), and the grid stays linear.
+    #[test]
+    fn tiny_eps_does_not_put_every_point_in_one_cell() {
+        let grid: Vec<Point3> = (0..300 * 300)
+            .map(|i| p((i % 300) as f32, (i / 300) as f32, 0.0))
+            .collect();
+        let rep = weld_positions(&grid, 1e-30).unwrap();
+        assert!(rep.iter().enumerate().all(|(v, &r)| r as usize == v));
+        // Exact copies still merge with a tiny eps.
+        let mut twice = grid[..1000].to_vec();
+        twice.extend_from_slice(&grid[..1000]);
+        let rep = weld_positions(&twice, 1e-30).unwrap();
+        assert_eq!(rep[1000..], rep[..1000]);
+        // Keys beyond 2^53 (|x| / eps ~ 1e32) and a cluster near zero at the eps scale, next
+        // to a far outlier, agree with brute force.
+        let mut crowd: Vec<Point3> = (0..200)
+            .map(|i| p(i as f32 * 3e-30, (i % 7) as f32 * 1e-30, 0.0))
+            .collect();
+        crowd.push(p(3e8, -2e8, 1e8));
+        crowd.push(p(3e8, -2e8, 1e8));
+        for eps in [1e-30f32, 2e-30, 5e-30, 1e-29] {
+            assert_eq!(
+                weld_positions(&crowd, eps).unwrap(),
+                brute_force(&crowd, eps),
+                "eps {eps}"
+            );
+        }
+    }
+
+    proptest::proptest! {
+        /// The grid finds exactly what brute force finds, for points on a coarse lattice (so
+        /// that distances equal to eps happen) at random scales.
+        #[test]
+        fn grid_weld_agrees_with_brute_force(
+            coords in proptest::collection::vec((0i8..6, 0i8..6, 0i8..3), 1..60),
+            scale_exp in -40i32..30,
+            eps_steps in 1u8..8,
+        ) {
+            let scale = 2f32.powi(scale_exp);
+            let points: Vec<Point3> = coords
+                .iter()
+                .map(|&(x, y, z)| p(f32::from(x) * scale, f32::from(y) * scale, f32::from(z) * scale))
+                .collect();
+            let eps = f32::from(eps_steps) * 0.5 * scale;
+            proptest::prop_assert_eq!(weld_positions(&points, eps).unwrap(), brute_force(&points, eps));
+        }
     }
 }

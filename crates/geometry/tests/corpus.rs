@@ -8,11 +8,12 @@ use std::path::Path;
 
 use luxel_geometry::halfedge::{HalfEdgeError, HalfEdgeMesh};
 use luxel_geometry::normals::{vertex_normals, NormalWeighting};
-use luxel_geometry::topology::{self, analyze};
+use luxel_geometry::topology::{self, analyze, MeshReport};
 use luxel_geometry::triangulate::triangulate;
 use luxel_geometry::weld::weld;
-use luxel_geometry::{measure, PolyMesh};
+use luxel_geometry::{measure, PolyMesh, PolyMeshParts};
 use luxel_math::Point3;
+use luxel_testkit::{check_half_edge_mesh, reference};
 
 /// Expected counts of one corpus file, from the "Files" table of
 /// `../shared/data/meshes/SOURCES.md` (position indices only, polygon edges).
@@ -169,7 +170,7 @@ const CLOSED: &[&str] = &[
 /// 1-based or negative (relative) position indices. Everything else is ignored.
 fn load_obj(path: &Path) -> PolyMesh {
     let text = std::fs::read_to_string(path).unwrap();
-    let mut mesh = PolyMesh::new();
+    let mut mesh = PolyMeshParts::default();
     let mut face = Vec::new();
     for (n, line) in text.lines().enumerate() {
         let mut words = line.split_whitespace();
@@ -192,9 +193,7 @@ fn load_obj(path: &Path) -> PolyMesh {
             _ => {}
         }
     }
-    mesh.validate()
-        .unwrap_or_else(|e| panic!("{}: {e}", path.display()));
-    mesh
+    PolyMesh::from_parts(mesh).unwrap_or_else(|e| panic!("{}: {e}", path.display()))
 }
 
 fn corpus_mesh(file: &str) -> Option<PolyMesh> {
@@ -202,30 +201,30 @@ fn corpus_mesh(file: &str) -> Option<PolyMesh> {
     Some(load_obj(&path))
 }
 
-/// Checks every invariant listed in the `halfedge` module docs.
-fn check_half_edge_invariants(m: &HalfEdgeMesh, poly: &PolyMesh) {
-    let nh = u32::try_from(m.num_half_edges()).unwrap();
-    for h in 0..nh {
-        assert_eq!(m.next(m.prev(h)), h);
-        assert_eq!(m.prev(m.next(h)), h);
-        assert_eq!(m.twin(m.twin(h)), h);
-        assert_ne!(m.twin(h), h);
-        assert_eq!(m.origin(m.twin(h)), m.dest(h));
-        assert_eq!(m.face(m.next(h)), m.face(h));
-        if m.is_boundary_half_edge(h) {
-            assert!(m.face(m.twin(h)).is_some());
-        }
+/// The counts of `analyze` against the brute-force reference of `luxel-testkit`, which shares
+/// no code with the library (ordered maps and breadth-first searches, no edge table).
+fn assert_matches_reference(file: &str, m: &PolyMesh, r: &MeshReport) {
+    let t = reference::topology(m);
+    assert_eq!(
+        r.num_referenced_vertices, t.num_referenced_vertices,
+        "{file}"
+    );
+    assert_eq!(r.num_edges, t.num_edges, "{file}");
+    assert_eq!(r.boundary_edges, t.boundary_edges, "{file}");
+    assert_eq!(r.non_manifold_edges, t.non_manifold_edges, "{file}");
+    assert_eq!(
+        r.inconsistently_oriented_edges, t.inconsistent_edges,
+        "{file}"
+    );
+    assert_eq!(r.non_manifold_vertices, t.non_manifold_vertices, "{file}");
+    assert_eq!(r.repeated_vertex_faces, t.repeated_vertex_faces, "{file}");
+    assert_eq!(r.num_components, t.num_components, "{file}");
+    assert_eq!(r.euler_characteristic, t.euler_characteristic, "{file}");
+    if let Some(loops) = t.boundary_loops {
+        assert_eq!(r.boundary_loops.len(), loops, "{file}");
     }
-    for f in 0..u32::try_from(m.num_faces()).unwrap() {
-        assert_eq!(m.face_size(f), poly.face(f as usize).len());
-    }
-    let mut outgoing = vec![0usize; m.num_vertices()];
-    for h in 0..nh {
-        outgoing[m.origin(h) as usize] += 1;
-    }
-    for v in 0..u32::try_from(m.num_vertices()).unwrap() {
-        assert_eq!(m.valence(v), outgoing[v as usize], "vertex {v}");
-        assert_eq!(m.vertex_half_edge(v).is_some(), outgoing[v as usize] > 0);
+    if t.genus.is_some() {
+        assert_eq!(r.genus, t.genus, "{file}");
     }
 }
 
@@ -255,6 +254,7 @@ fn corpus_counts_match_sources_md() {
             .unwrap_or_else(|| panic!("{file} has no row in SOURCES.md's table here"));
         let m = load_obj(&dir.join(file));
         let r = analyze(&m);
+        assert_matches_reference(file, &m, &r);
         let got = (
             r.num_vertices,
             r.num_referenced_vertices,
@@ -311,8 +311,7 @@ fn corpus_counts_match_sources_md() {
         assert_eq!(topology::is_watertight(&m), r.is_watertight);
         assert_eq!(topology::genus(&m), r.genus);
 
-        let t = triangulate(&m);
-        t.validate().unwrap();
+        let t = triangulate(&m).unwrap();
         assert_eq!(t.num_faces(), e.triangles_after_fan, "{file}");
         assert!(t.is_triangle_mesh());
         let rt = analyze(&t);
@@ -348,10 +347,10 @@ fn control_cage_quads_triangulate_facing_their_polygon() {
     let Some(m) = corpus_mesh("spot-control-mesh.obj") else {
         return;
     };
-    let t = triangulate(&m);
-    let p = |v: u32| m.positions[v as usize].as_f64();
+    let t = triangulate(&m).unwrap();
+    let p = |v: u32| m.positions()[v as usize].as_f64();
     let mut tri = 0;
-    let mut twisted = 0;
+    let (mut flipped_faces, mut unfannable_faces) = (Vec::new(), Vec::new());
     for f in 0..m.num_faces() {
         let face = m.face(f);
         let n = measure::face_vector_area(&m, f);
@@ -370,24 +369,29 @@ fn control_cage_quads_triangulate_facing_their_polygon() {
             (sum - n).length() <= 1e-12 * n.length().max(1e-12),
             "face {f}"
         );
+        // Faces that no triangulation covers facing their normal, found by brute force
+        // over the geometry alone (every triangulation of a quad or pentagon is a fan from
+        // one of its corners), independently of the ear clipper.
+        let k = face.len();
+        let fan_is_clean = |c: usize| {
+            (1..k - 1).all(|i| {
+                let (a, b, d) = (face[c], face[(c + i) % k], face[(c + i + 1) % k]);
+                (p(b) - p(a)).cross(p(d) - p(a)).dot(n) > 0.0
+            })
+        };
+        if k <= 5 && (0..k).all(|c| !fan_is_clean(c)) {
+            unfannable_faces.push(f);
+        }
         if flipped {
-            // Allowed only for a twisted face that no triangulation covers facing its normal
-            // (every triangulation of a quad or pentagon is a fan from one of its corners).
-            assert!(face.len() <= 5);
-            let k = face.len();
-            let fan_is_clean = |c: usize| {
-                (1..k - 1).all(|i| {
-                    let (a, b, d) = (face[c], face[(c + i) % k], face[(c + i + 1) % k]);
-                    (p(b) - p(a)).cross(p(d) - p(a)).dot(n) > 0.0
-                })
-            };
-            assert!((0..k).all(|c| !fan_is_clean(c)), "face {f}");
-            twisted += 1;
+            flipped_faces.push(f);
         }
     }
     assert_eq!(tri, t.num_faces());
-    // Two thin twisted quads (face 60 is one) have two reflex corners seen along their normal.
-    assert_eq!(twisted, 2);
+    // The ear clipper flips a triangle exactly where no triangulation avoids it (two thin
+    // twisted quads of the cage, face 60 among them, have two reflex corners seen along
+    // their normal).
+    assert_eq!(flipped_faces, unfannable_faces);
+    assert!(unfannable_faces.contains(&60), "{unfannable_faces:?}");
 }
 
 #[test]
@@ -437,14 +441,23 @@ fn half_edge_mesh_builds_on_every_manifold_corpus_mesh() {
     for &file in CLOSED.iter().chain(&["stanford-bunny.obj", "woody.obj"]) {
         let Some(m) = corpus_mesh(file) else { return };
         let h = HalfEdgeMesh::from_poly(&m).unwrap_or_else(|e| panic!("{file}: {e}"));
-        check_half_edge_invariants(&h, &m);
-        let r = analyze(&m);
-        assert_eq!(h.euler_characteristic(), r.euler_characteristic, "{file}");
-        assert_eq!(h.num_edges(), r.num_edges, "{file}");
-        assert_eq!(h.to_poly().face_starts, m.face_starts);
-        assert_eq!(h.to_poly().corner_positions, m.corner_positions);
+        check_half_edge_mesh(&h, &m).unwrap_or_else(|e| panic!("{file}: {e}"));
+        // Against the brute-force reference, not against `analyze` (which shares the edge
+        // table with the half-edge builder).
+        let t = reference::topology(&m);
+        assert_eq!(h.euler_characteristic(), t.euler_characteristic, "{file}");
+        assert_eq!(h.num_edges(), t.num_edges, "{file}");
+        assert_eq!(h.to_poly().face_starts(), m.face_starts());
+        assert_eq!(h.to_poly().corner_positions(), m.corner_positions());
         let loops = h.boundary_loops();
-        assert_eq!(loops, r.boundary_loops, "{file}");
+        assert_eq!(Some(loops.len()), t.boundary_loops, "{file}");
+        let mut edges_in_loops: Vec<[u32; 2]> = loops
+            .iter()
+            .flat_map(|l| (0..l.len()).map(move |i| [l[i], l[(i + 1) % l.len()]]))
+            .collect();
+        edges_in_loops.sort_by_key(|e| (e[0].min(e[1]), e[0].max(e[1])));
+        assert_eq!(edges_in_loops, t.boundary_edges, "{file}");
+        assert_eq!(loops, analyze(&m).boundary_loops, "{file}");
         for l in &loops {
             assert!(l.iter().all(|&v| h.is_boundary_vertex(v)));
         }
@@ -480,7 +493,7 @@ fn corpus_vertex_normals_are_unit_and_outward() {
         for w in [NormalWeighting::Area, NormalWeighting::Angle] {
             let normals = vertex_normals(&m, w);
             let mut outward = 0.0;
-            for (p, n) in m.positions.iter().zip(&normals) {
+            for (p, n) in m.positions().iter().zip(&normals) {
                 assert!((n.length() - 1.0).abs() < 1e-5, "{file}");
                 outward += n.as_f64().to_vector().dot(p.as_f64() - centre);
             }
@@ -489,29 +502,76 @@ fn corpus_vertex_normals_are_unit_and_outward() {
     }
 }
 
+/// The greedy rule of `luxel_geometry::weld`, by brute force: in index order, each position
+/// joins the lowest earlier representative within `eps` (in f64), else becomes one. Returns
+/// the representative of each position.
+fn brute_force_weld(positions: &[Point3], eps: f32) -> Vec<usize> {
+    let eps2 = f64::from(eps) * f64::from(eps);
+    let mut rep: Vec<usize> = Vec::with_capacity(positions.len());
+    let mut reps: Vec<usize> = Vec::new();
+    for (v, p) in positions.iter().enumerate() {
+        let r = reps
+            .iter()
+            .copied()
+            .find(|&r| positions[r].as_f64().distance_squared(p.as_f64()) <= eps2);
+        match r {
+            Some(r) => rep.push(r),
+            None => {
+                reps.push(v);
+                rep.push(v);
+            }
+        }
+    }
+    rep
+}
+
 #[test]
 fn teapot_seams_weld() {
     let Some(m) = corpus_mesh("teapot.obj") else {
         return;
     };
     let before = analyze(&m);
-    let exact = weld(&m, 0.0).unwrap();
-    exact.validate().unwrap();
-    let welded = weld(&m, 1e-4).unwrap();
-    welded.validate().unwrap();
-    let after = analyze(&welded);
-    assert!(exact.num_vertices() >= welded.num_vertices());
-    assert!(welded.num_vertices() < m.num_vertices());
-    assert!(
-        after.boundary_edges.len() < before.boundary_edges.len(),
-        "{} -> {}",
-        before.boundary_edges.len(),
-        after.boundary_edges.len()
-    );
-    assert!(after.num_components < before.num_components);
-    assert!(after.non_manifold_vertices.len() < before.non_manifold_vertices.len());
-    // Welding moves no geometry: the area stays (up to faces that collapsed to slivers).
-    assert!((after.area - before.area).abs() < 1e-3 * before.area);
+    for eps in [0.0, 1e-4] {
+        let welded = weld(&m, eps).unwrap();
+        // The vertex count and every face follow the rule, checked against brute force.
+        let rep = brute_force_weld(m.positions(), eps);
+        let mut new_index = vec![0u32; rep.len()];
+        let mut kept = 0u32;
+        for v in 0..rep.len() {
+            if rep[v] == v {
+                new_index[v] = kept;
+                kept += 1;
+            } else {
+                new_index[v] = new_index[rep[v]];
+            }
+        }
+        assert_eq!(welded.num_vertices(), kept as usize, "eps {eps}");
+        let expected_faces: Vec<Vec<u32>> = m
+            .faces()
+            .map(|f| {
+                let mut g: Vec<u32> = f.iter().map(|&v| new_index[v as usize]).collect();
+                g.dedup();
+                while g.len() > 1 && g.first() == g.last() {
+                    g.pop();
+                }
+                g
+            })
+            .filter(|g| g.len() >= 3)
+            .collect();
+        let got: Vec<Vec<u32>> = welded.faces().map(<[u32]>::to_vec).collect();
+        assert_eq!(got, expected_faces, "eps {eps}");
+        // Topology of the welded mesh, against the independent reference.
+        let after = analyze(&welded);
+        assert_matches_reference("welded teapot", &welded, &after);
+        if eps > 0.0 {
+            // The patch seams close: fewer boundary edges, components and pinches than the
+            // patch soup.
+            assert!(after.boundary_edges.len() < before.boundary_edges.len());
+            assert!(after.num_components < before.num_components);
+        }
+        // Welding moves no geometry: the area stays (up to faces that collapsed to slivers).
+        assert!((after.area - before.area).abs() < 1e-3 * before.area);
+    }
 }
 
 // ---------------------------------------------------------------------------------------------
@@ -525,10 +585,7 @@ fn cube_area_volume_and_inside_out() {
     assert!((r.signed_volume - 1.0).abs() < 1e-12);
     assert!(r.is_watertight);
     let mut inside_out = m.clone();
-    for f in 0..inside_out.num_faces() {
-        let range = inside_out.face_corners(f);
-        inside_out.corner_positions[range].reverse();
-    }
+    inside_out.reverse_faces();
     let r = analyze(&inside_out);
     assert!((r.signed_volume + 1.0).abs() < 1e-12);
     assert!(r.is_watertight);
@@ -602,7 +659,7 @@ fn icosahedron_is_a_sphere() {
     let expected = 5.0 * (3.0 + 5f64.sqrt()) / 12.0 * 8.0;
     assert!((r.signed_volume - expected).abs() < 1e-5 * expected);
     let h = HalfEdgeMesh::from_poly(&m).unwrap();
-    check_half_edge_invariants(&h, &m);
+    check_half_edge_mesh(&h, &m).unwrap();
     assert!((0..12).all(|v| h.valence(v) == 5));
 }
 
@@ -636,10 +693,10 @@ fn torus_has_genus_one() {
     assert!(r.is_watertight);
     assert!(r.signed_volume > 0.0);
     let h = HalfEdgeMesh::from_poly(&m).unwrap();
-    check_half_edge_invariants(&h, &m);
+    check_half_edge_mesh(&h, &m).unwrap();
     assert_eq!(h.euler_characteristic(), 0);
     // Triangulating keeps the topology.
-    assert_eq!(analyze(&triangulate(&m)).genus, Some(1));
+    assert_eq!(analyze(&triangulate(&m).unwrap()).genus, Some(1));
 }
 
 #[test]
@@ -657,7 +714,7 @@ fn disk_has_one_boundary_loop() {
     assert_eq!(r.boundary_loops, vec![(1..=10).collect::<Vec<u32>>()]);
     assert_eq!((r.euler_characteristic, r.genus), (1, Some(0)));
     let h = HalfEdgeMesh::from_poly(&m).unwrap();
-    check_half_edge_invariants(&h, &m);
+    check_half_edge_mesh(&h, &m).unwrap();
     assert_eq!(h.boundary_loops(), r.boundary_loops);
     assert_eq!(h.vertex_neighbors(0).count(), 10);
     assert!(!h.is_boundary_vertex(0));

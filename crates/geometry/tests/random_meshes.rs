@@ -3,11 +3,12 @@
 
 use luxel_geometry::halfedge::HalfEdgeMesh;
 use luxel_geometry::normals::{vertex_normals, NormalWeighting};
-use luxel_geometry::topology::{analyze, duplicate_faces};
+use luxel_geometry::topology::{analyze, duplicate_faces, MeshReport};
 use luxel_geometry::triangulate::triangulate;
 use luxel_geometry::weld::weld;
-use luxel_geometry::PolyMesh;
+use luxel_geometry::{PolyMesh, PolyMeshParts, TriMesh};
 use luxel_math::Point3;
+use luxel_testkit::{check_half_edge_mesh, reference};
 use proptest::prelude::*;
 
 /// A torus of `n × m` quads with the faces where `keep` is false removed, the others split
@@ -27,8 +28,10 @@ fn holey_torus(n: u32, m: u32, keep: &[bool], split: &[bool]) -> PolyMesh {
         }
     }
     let idx = |i: u32, j: u32| (i % n) * m + (j % m);
-    let mut mesh = PolyMesh::new();
-    mesh.positions = p;
+    let mut mesh = PolyMeshParts {
+        positions: p,
+        ..PolyMeshParts::default()
+    };
     for i in 0..n {
         for j in 0..m {
             let f = (i * m + j) as usize;
@@ -44,17 +47,37 @@ fn holey_torus(n: u32, m: u32, keep: &[bool], split: &[bool]) -> PolyMesh {
             }
         }
     }
-    mesh
+    PolyMesh::from_parts(mesh).unwrap()
+}
+
+/// `analyze` against the brute-force reference, which shares no code with it.
+fn assert_matches_reference(m: &PolyMesh, r: &MeshReport) {
+    let t = reference::topology(m);
+    assert_eq!(r.num_edges, t.num_edges);
+    assert_eq!(r.boundary_edges, t.boundary_edges);
+    assert_eq!(r.non_manifold_edges, t.non_manifold_edges);
+    assert_eq!(r.inconsistently_oriented_edges, t.inconsistent_edges);
+    assert_eq!(r.non_manifold_vertices, t.non_manifold_vertices);
+    assert_eq!(r.repeated_vertex_faces, t.repeated_vertex_faces);
+    assert_eq!(r.num_components, t.num_components);
+    assert_eq!(r.euler_characteristic, t.euler_characteristic);
+    if let Some(loops) = t.boundary_loops {
+        assert_eq!(r.boundary_loops.len(), loops);
+        assert_eq!(r.genus, t.genus);
+    }
 }
 
 fn check_everything_runs(m: &PolyMesh) {
     let r = analyze(m);
     assert_eq!(r.num_faces, m.num_faces());
-    let t = triangulate(m);
-    t.validate().unwrap();
+    assert_matches_reference(m, &r);
+    let t = triangulate(m).unwrap();
     assert_eq!(t.num_faces(), m.num_corners() - 2 * m.num_faces());
+    let tri = TriMesh::from_poly(m).unwrap();
+    assert_eq!(tri.num_triangles(), t.num_faces());
     for eps in [0.0, 0.3, 10.0] {
-        weld(m, eps).unwrap().validate().unwrap();
+        let w = weld(m, eps).unwrap();
+        assert!(w.num_vertices() <= m.num_vertices());
     }
     for w in [NormalWeighting::Area, NormalWeighting::Angle] {
         let n = vertex_normals(m, w);
@@ -65,14 +88,11 @@ fn check_everything_runs(m: &PolyMesh) {
     match HalfEdgeMesh::from_poly(m) {
         Ok(h) => {
             assert!(r.is_manifold && r.is_oriented, "{r:?}");
-            assert_eq!(h.euler_characteristic(), r.euler_characteristic);
+            check_half_edge_mesh(&h, m).unwrap();
+            let t = reference::topology(m);
+            assert_eq!(h.euler_characteristic(), t.euler_characteristic);
+            assert_eq!(Some(h.boundary_loops().len()), t.boundary_loops);
             assert_eq!(h.boundary_loops(), r.boundary_loops);
-            assert_eq!(&h.to_poly().corner_positions, &m.corner_positions);
-            for e in 0..u32::try_from(h.num_half_edges()).unwrap() {
-                assert_eq!(h.next(h.prev(e)), e);
-                assert_eq!(h.twin(h.twin(e)), e);
-                assert_eq!(h.origin(h.twin(e)), h.dest(e));
-            }
         }
         Err(e) => {
             // Refused only for a reason the topology queries also see.
@@ -103,7 +123,11 @@ proptest! {
         let built = HalfEdgeMesh::from_poly(&m).is_ok();
         prop_assert_eq!(built, r.non_manifold_vertices.is_empty());
         if built {
-            prop_assert!(r.genus.is_some_and(|g| g <= 1));
+            // The genus of the brute-force reference (components by breadth-first search,
+            // loops by following boundary edges); a torus with holes has genus 0 or 1.
+            let expected = reference::topology(&m).genus;
+            prop_assert!(expected.is_some());
+            prop_assert_eq!(r.genus, expected);
         }
         check_everything_runs(&m);
     }

@@ -29,9 +29,11 @@ fn grid(n: usize) -> luxel_geometry::PolyMesh {
             indices.push([a, a + r + 1, a + r]);
         }
     }
-    let mut t = TriMesh::new(positions, indices).unwrap();
-    t.normals = vec![Normal3::new(0.0, 1.0, 0.0); t.positions.len()];
-    t.to_poly()
+    let n = positions.len();
+    TriMesh::new(positions, indices)
+        .and_then(|t| t.with_normals(vec![Normal3::new(0.0, 1.0, 0.0); n]))
+        .unwrap()
+        .to_poly()
 }
 
 fn bench(c: &mut Criterion) {

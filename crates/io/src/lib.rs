@@ -19,6 +19,11 @@
 //! let mesh = obj::read_obj(text)?.mesh;
 //! assert_eq!(mesh.face(0), &[0, 1, 2, 3]);
 //!
+//! // Non-finite numbers are refused in every reader.
+//! let err = ply::read_ply(b"ply\nformat ascii 1.0\nelement vertex 1\nproperty float x\n\
+//!     property float y\nproperty float z\nend_header\n0 nan 0\n").unwrap_err();
+//! assert_eq!(err.to_string(), "8:3: vertex 0 has y = NaN; mesh values must be finite");
+//!
 //! // Errors say where and what.
 //! let err = obj::read_obj(b"v 0 0 0\nf 1 2\n").unwrap_err();
 //! assert_eq!(err.to_string(), "2:2: a face needs at least 3 vertices, found 2");
@@ -26,7 +31,7 @@
 //! // OBJ to binary PLY and back.
 //! let mut bytes = Vec::new();
 //! ply::write_ply(&mesh, &mut bytes, &ply::PlyWriteOptions::default())?;
-//! assert_eq!(ply::read_ply(&bytes)?.positions, mesh.positions);
+//! assert_eq!(ply::read_ply(&bytes)?.positions(), mesh.positions());
 //! # Ok::<(), Box<dyn std::error::Error>>(())
 //! ```
 
@@ -43,15 +48,18 @@ mod text;
 pub use atomic::{write_atomic, WriteError};
 pub use error::Location;
 pub use mesh_file::{
-    encode_mesh, parse_mesh, read_mesh, write_mesh, MeshFile, MeshFormat, MeshWriteOptions,
-    ReadError,
+    encode_mesh, parse_mesh, read_mesh, read_mesh_with, unsupported_by, write_mesh, MeshFile,
+    MeshFormat, MeshReadOptions, MeshWriteOptions, ReadError,
 };
 pub use mtl::{read_mtl, MtlData, MtlError, MtlMaterial};
-pub use obj::{read_obj, read_obj_with, write_obj, ObjData, ObjError, ObjReadOptions};
+pub use obj::{
+    read_obj, read_obj_with, write_obj, ObjData, ObjError, ObjReadOptions, ObjWriteError,
+};
 
 /// A short, lower-case description of an I/O error for messages ("no such file or folder",
 /// "permission denied"), without the OS error number.
-pub(crate) fn describe_io_error(e: &std::io::Error) -> String {
+#[must_use]
+pub fn describe_io_error(e: &std::io::Error) -> String {
     use std::io::ErrorKind as K;
     match e.kind() {
         K::NotFound => "no such file or folder".into(),

@@ -1,5 +1,22 @@
 //! Reading and writing mesh files by path, choosing the format from the extension (or, for
 //! bytes without a name, from the content).
+//!
+//! # What a mesh file may make luxel read
+//! Only the file the caller names, and, for OBJ, the material libraries its `mtllib`
+//! statements name, under these rules (a path inside a file is not trusted):
+//! - A material library is resolved relative to the OBJ file's folder (`\` is read as `/`, as
+//!   exporters on Windows write it). By default it must stay inside that folder: an absolute
+//!   path, a `..` that climbs out of the folder, or a symbolic link that leads out of it is
+//!   skipped with a warning naming it. [`MeshReadOptions::allow_outside_paths`] (the CLI's
+//!   `--allow-outside-paths`) lifts this for files the user trusts.
+//! - It must be a regular file: a device (`/dev/zero`), a FIFO, a socket or a folder is
+//!   skipped with a warning, without blocking (it is opened non-blocking, then checked).
+//! - It is read up to [`MeshReadOptions::max_material_library_bytes`] (16 MiB by default); a
+//!   larger one is skipped with a warning.
+//! - Its warnings are capped at [`crate::mtl::MAX_WARNINGS`] per file, then counted.
+//!
+//! The named mesh file itself may be a regular file or a FIFO (`<(cat a.obj)`); a device or a
+//! socket is refused with an error (standard input is read with `-` in the CLI).
 
 use crate::atomic::{write_atomic, WriteError};
 use crate::error::Location;
@@ -7,8 +24,8 @@ use crate::mtl::{read_mtl, MtlMaterial};
 use crate::obj::{read_obj, write_obj, ObjError};
 use crate::ply::{read_ply, write_ply, PlyError, PlyWriteOptions};
 use luxel_geometry::PolyMesh;
-use std::io;
-use std::path::{Path, PathBuf};
+use std::io::{self, Read};
+use std::path::{Component, Path, PathBuf};
 
 /// A mesh file format.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
@@ -31,9 +48,11 @@ impl MeshFormat {
         }
     }
 
-    /// The format of file contents: PLY if they start with the `ply` magic line, else OBJ.
+    /// The format of file contents: PLY if they start with the `ply` magic line (after an
+    /// optional UTF-8 byte-order mark), else OBJ.
     #[must_use]
     pub fn sniff(bytes: &[u8]) -> Self {
+        let bytes = crate::text::strip_bom(bytes);
         if bytes.starts_with(b"ply\n") || bytes.starts_with(b"ply\r\n") {
             Self::Ply
         } else {
@@ -49,6 +68,15 @@ impl MeshFormat {
             Self::Ply => "ply",
         }
     }
+
+    /// The format's name for messages: `OBJ` or `PLY`.
+    #[must_use]
+    pub fn name(self) -> &'static str {
+        match self {
+            Self::Obj => "OBJ",
+            Self::Ply => "PLY",
+        }
+    }
 }
 
 /// A mesh read from a file, with what the reader noticed.
@@ -62,6 +90,29 @@ pub struct MeshFile {
     pub materials: Vec<MtlMaterial>,
     /// Warnings, each already prefixed with its file and place (`path:line:col: ...`).
     pub warnings: Vec<String>,
+}
+
+/// Options for [`read_mesh_with`]; the default is what [`read_mesh`] does.
+#[derive(Clone, Debug)]
+pub struct MeshReadOptions {
+    /// Read the file as this format whatever its extension (default `None`: by extension).
+    pub format: Option<MeshFormat>,
+    /// Let `mtllib` paths point outside the OBJ file's folder (absolute paths, `..`, links
+    /// that lead out). Default `false`: such libraries are skipped with a warning.
+    pub allow_outside_paths: bool,
+    /// The largest material library read, in bytes (default 16 MiB); larger ones are skipped
+    /// with a warning.
+    pub max_material_library_bytes: u64,
+}
+
+impl Default for MeshReadOptions {
+    fn default() -> Self {
+        Self {
+            format: None,
+            allow_outside_paths: false,
+            max_material_library_bytes: 16 << 20,
+        }
+    }
 }
 
 /// Why a mesh file could not be read. `Display` gives `path:line:col: message` (text
@@ -82,6 +133,14 @@ pub enum ReadError {
     IsDirectory {
         /// The path.
         path: PathBuf,
+    },
+    /// The path names a device or a socket, which is no mesh file (and may never end).
+    #[error("{}: is {what}, expected a mesh file (use '-' to read standard input)", path.display())]
+    NotAFile {
+        /// The path.
+        path: PathBuf,
+        /// "a character device", "a block device" or "a socket".
+        what: &'static str,
     },
     /// The extension names no supported format.
     #[error("{}: unknown mesh format '{ext}': expected .obj or .ply", path.display())]
@@ -130,54 +189,213 @@ fn located(path: &Path, loc: Option<Location>, e: &dyn std::fmt::Display) -> Str
     }
 }
 
-/// Reads a mesh file, choosing OBJ or PLY by extension. For OBJ, the `mtllib` files next to
-/// it are read too; one that is missing or malformed becomes a warning.
+/// Reads a mesh file with the default [`MeshReadOptions`]: OBJ or PLY by extension, and for
+/// OBJ the `mtllib` files inside its folder (see the [module docs](self)).
 ///
-/// Large files are memory-mapped rather than copied, so peak memory stays close to the
-/// mesh's own size.
+/// # Errors
+/// See [`read_mesh_with`].
+pub fn read_mesh(path: &Path) -> Result<MeshFile, ReadError> {
+    read_mesh_with(path, &MeshReadOptions::default())
+}
+
+/// Reads a mesh file. The format is `options.format`, or else the extension's. For OBJ, the
+/// material libraries are read under the rules of the [module docs](self); one that is
+/// missing, outside the folder, not a regular file, too large or malformed becomes a warning.
+///
+/// Large regular files are memory-mapped rather than copied, so peak memory stays close to
+/// the mesh's own size.
 ///
 /// # Errors
 /// [`ReadError`] naming the path and, for malformed content, the place.
-pub fn read_mesh(path: &Path) -> Result<MeshFile, ReadError> {
-    if path.is_dir() {
-        return Err(ReadError::IsDirectory {
-            path: path.to_path_buf(),
-        });
-    }
-    let format = MeshFormat::from_path(path).ok_or_else(|| ReadError::UnknownFormat {
-        path: path.to_path_buf(),
-        ext: path
-            .extension()
-            .map(|e| e.to_string_lossy().into_owned())
-            .unwrap_or_default(),
-    })?;
-    let bytes = read_bytes(path)?;
-    let mut file = parse_mesh(&bytes, format, path)?;
-    if format == MeshFormat::Obj {
-        let folder = path.parent().unwrap_or(Path::new(""));
-        for lib in &file.mesh.material_libs {
-            let mtl_path = folder.join(lib);
-            match std::fs::read(&mtl_path) {
-                Ok(b) => match read_mtl(&b) {
-                    Ok(d) => {
-                        file.materials.extend(d.materials);
-                        file.warnings.extend(
-                            d.warnings
-                                .into_iter()
-                                .map(|(at, m)| format!("{}:{at}: {m}", mtl_path.display())),
-                        );
-                    }
-                    Err(e) => file.warnings.push(format!("{}:{e}", mtl_path.display())),
-                },
-                Err(e) => file.warnings.push(format!(
-                    "{}: material library not read: {}",
-                    mtl_path.display(),
-                    crate::describe_io_error(&e)
-                )),
+pub fn read_mesh_with(path: &Path, options: &MeshReadOptions) -> Result<MeshFile, ReadError> {
+    let format = match options.format {
+        Some(f) => f,
+        None => MeshFormat::from_path(path).ok_or_else(|| {
+            if path.is_dir() {
+                ReadError::IsDirectory {
+                    path: path.to_path_buf(),
+                }
+            } else {
+                ReadError::UnknownFormat {
+                    path: path.to_path_buf(),
+                    ext: path
+                        .extension()
+                        .map(|e| e.to_string_lossy().into_owned())
+                        .unwrap_or_default(),
+                }
             }
+        })?,
+    };
+    let bytes = read_input(path)?;
+    let mut file = parse_mesh(&bytes, format, path)?;
+    drop(bytes);
+    if format == MeshFormat::Obj {
+        let libs = file.mesh.material_libs().to_vec();
+        let folder = match path.parent() {
+            Some(p) if !p.as_os_str().is_empty() => p,
+            _ => Path::new("."),
+        };
+        for lib in &libs {
+            load_material_library(folder, path, lib, options, &mut file);
         }
     }
     Ok(file)
+}
+
+/// Reads one `mtllib` into `file`'s materials, or explains in a warning why not.
+fn load_material_library(
+    folder: &Path,
+    obj: &Path,
+    lib: &str,
+    options: &MeshReadOptions,
+    file: &mut MeshFile,
+) {
+    let mtl_path = match resolve_library(folder, lib, options.allow_outside_paths) {
+        Ok(p) => p,
+        Err(why) => {
+            file.warnings.push(format!(
+                "{}: material library '{lib}' skipped: {why}",
+                obj.display()
+            ));
+            return;
+        }
+    };
+    let bytes = match read_regular_file(&mtl_path, options.max_material_library_bytes) {
+        Ok(b) => b,
+        Err(why) => {
+            file.warnings.push(format!(
+                "{}: material library not read: {why}",
+                mtl_path.display()
+            ));
+            return;
+        }
+    };
+    match read_mtl(&bytes) {
+        Ok(d) => {
+            file.materials.extend(d.materials);
+            let shown = d.warnings.len();
+            file.warnings.extend(
+                d.warnings
+                    .into_iter()
+                    .map(|(at, m)| format!("{}:{at}: {m}", mtl_path.display())),
+            );
+            if d.warning_count > shown {
+                file.warnings.push(format!(
+                    "{}: {} more warnings not shown",
+                    mtl_path.display(),
+                    d.warning_count - shown
+                ));
+            }
+        }
+        Err(e) => file.warnings.push(format!(
+            "{}:{e}; material library not read",
+            mtl_path.display()
+        )),
+    }
+}
+
+/// The path of material library `lib` (as written in an OBJ file in `folder`), or why it is
+/// not read: it leaves the folder (absolute, `..` above the folder, or a link out of it) and
+/// `allow_outside` is false.
+fn resolve_library(folder: &Path, lib: &str, allow_outside: bool) -> Result<PathBuf, String> {
+    let rel = PathBuf::from(lib.replace('\\', "/"));
+    if allow_outside {
+        return Ok(folder.join(rel));
+    }
+    let refuse = |why: &str| {
+        Err(format!(
+            "{why}, outside the OBJ file's folder (pass --allow-outside-paths to read it)"
+        ))
+    };
+    let mut depth = 0usize;
+    for c in rel.components() {
+        match c {
+            Component::Normal(_) => depth += 1,
+            Component::CurDir => {}
+            Component::ParentDir => {
+                if depth == 0 {
+                    return refuse("its path climbs out with '..'");
+                }
+                depth -= 1;
+            }
+            Component::RootDir | Component::Prefix(_) => {
+                return refuse("it is an absolute path");
+            }
+        }
+    }
+    let path = folder.join(&rel);
+    // A link inside the folder may still lead out of it: compare the real paths.
+    if let (Ok(real), Ok(real_folder)) = (path.canonicalize(), folder.canonicalize()) {
+        if !real.starts_with(&real_folder) {
+            return refuse(&format!("it leads to {}", real.display()));
+        }
+    }
+    Ok(path)
+}
+
+/// Opens `path` without blocking (a FIFO would otherwise wait for a writer), checks that it is
+/// a regular file, and reads at most `limit` bytes of it.
+fn read_regular_file(path: &Path, limit: u64) -> Result<Vec<u8>, String> {
+    let mut options = std::fs::OpenOptions::new();
+    options.read(true);
+    #[cfg(unix)]
+    {
+        use std::os::unix::fs::OpenOptionsExt;
+        options.custom_flags(libc::O_NONBLOCK | libc::O_NOCTTY);
+    }
+    let file = options
+        .open(path)
+        .map_err(|e| crate::describe_io_error(&e))?;
+    let meta = file.metadata().map_err(|e| crate::describe_io_error(&e))?;
+    if meta.is_dir() {
+        return Err("it is a folder".into());
+    }
+    if !meta.is_file() {
+        return Err(format!(
+            "it is {}, not a regular file",
+            special_kind(&meta).unwrap_or("not a regular file")
+        ));
+    }
+    if meta.len() > limit {
+        return Err(format!(
+            "it is {} bytes, more than the limit of {limit} bytes for a material library",
+            meta.len()
+        ));
+    }
+    let mut bytes = Vec::with_capacity(usize::try_from(meta.len()).unwrap_or(0));
+    file.take(limit.saturating_add(1))
+        .read_to_end(&mut bytes)
+        .map_err(|e| crate::describe_io_error(&e))?;
+    if bytes.len() as u64 > limit {
+        return Err(format!(
+            "it grew past the limit of {limit} bytes for a material library while being read"
+        ));
+    }
+    Ok(bytes)
+}
+
+/// What a non-regular file is, in words ("a character device", ...), or `None` for a regular
+/// file, a folder or a FIFO.
+fn special_kind(meta: &std::fs::Metadata) -> Option<&'static str> {
+    #[cfg(unix)]
+    {
+        use std::os::unix::fs::FileTypeExt;
+        let t = meta.file_type();
+        if t.is_char_device() {
+            return Some("a character device");
+        }
+        if t.is_block_device() {
+            return Some("a block device");
+        }
+        if t.is_socket() {
+            return Some("a socket");
+        }
+        if t.is_fifo() {
+            return Some("a FIFO");
+        }
+    }
+    let _ = meta;
+    None
 }
 
 /// Parses mesh bytes in the given format; `name` is used in messages (`-` for stdin).
@@ -241,18 +459,40 @@ impl core::ops::Deref for Bytes {
     }
 }
 
-fn read_bytes(path: &Path) -> Result<Bytes, ReadError> {
+/// The bytes of the mesh file the caller named: a regular file (mapped when large) or a FIFO
+/// (read to its end); a folder, a device or a socket is an error.
+fn read_input(path: &Path) -> Result<Bytes, ReadError> {
     let io_err = |source| ReadError::Io {
         path: path.to_path_buf(),
         source,
     };
-    if path.is_dir() {
+    // Check before opening: opening some devices has effects, and a FIFO is opened on purpose.
+    if let Ok(meta) = std::fs::metadata(path) {
+        if meta.is_dir() {
+            return Err(ReadError::IsDirectory {
+                path: path.to_path_buf(),
+            });
+        }
+        if let Some(what) = special_kind(&meta).filter(|&w| w != "a FIFO") {
+            return Err(ReadError::NotAFile {
+                path: path.to_path_buf(),
+                what,
+            });
+        }
+    }
+    let file = std::fs::File::open(path).map_err(io_err)?;
+    let meta = file.metadata().map_err(io_err)?;
+    if meta.is_dir() {
         return Err(ReadError::IsDirectory {
             path: path.to_path_buf(),
         });
     }
-    let file = std::fs::File::open(path).map_err(io_err)?;
-    let meta = file.metadata().map_err(io_err)?;
+    if let Some(what) = special_kind(&meta).filter(|&w| w != "a FIFO") {
+        return Err(ReadError::NotAFile {
+            path: path.to_path_buf(),
+            what,
+        });
+    }
     if meta.is_file() && meta.len() >= 1 << 20 {
         // SAFETY: the map is read-only and lives only while the file is parsed. Another
         // process truncating the file meanwhile could fault (SIGBUS); that is the accepted
@@ -260,7 +500,6 @@ fn read_bytes(path: &Path) -> Result<Bytes, ReadError> {
         let map = unsafe { memmap2::Mmap::map(&file) }.map_err(io_err)?;
         Ok(Bytes::Mapped(map))
     } else {
-        use std::io::Read;
         let mut v = Vec::with_capacity(usize::try_from(meta.len()).unwrap_or(0));
         (&file).read_to_end(&mut v).map_err(io_err)?;
         Ok(Bytes::Owned(v))
@@ -274,10 +513,11 @@ pub struct MeshWriteOptions {
     pub ply: PlyWriteOptions,
 }
 
-/// Writes `mesh` to `path` atomically in `format`.
+/// Writes `mesh` to `path` atomically in `format` (see [`write_atomic`]).
 ///
 /// # Errors
-/// [`WriteError`] naming the path.
+/// [`WriteError`] naming the path; a mesh that `format` cannot write faithfully (an OBJ name
+/// that would not read back) is refused before the file is touched.
 pub fn write_mesh(
     path: &Path,
     mesh: &PolyMesh,
@@ -290,7 +530,8 @@ pub fn write_mesh(
 /// Writes `mesh` in `format` to any writer (for example stdout).
 ///
 /// # Errors
-/// Any error of `out`.
+/// Any error of `out`, with its kind kept (a closed pipe is `BrokenPipe`); a mesh the format
+/// cannot write is `InvalidInput`, before anything is written.
 pub fn encode_mesh(
     out: &mut dyn io::Write,
     mesh: &PolyMesh,
@@ -298,7 +539,264 @@ pub fn encode_mesh(
     options: &MeshWriteOptions,
 ) -> io::Result<()> {
     match format {
-        MeshFormat::Obj => write_obj(mesh, out),
-        MeshFormat::Ply => write_ply(mesh, out, &options.ply).map_err(io::Error::other),
+        MeshFormat::Obj => write_obj(mesh, out).map_err(io::Error::from),
+        MeshFormat::Ply => write_ply(mesh, out, &options.ply).map_err(io::Error::from),
+    }
+}
+
+/// What of `mesh` writing it as `format` would not keep, one item per kind ("3 polylines",
+/// "2 groups", ...); empty when nothing is lost. Callers warn with it, so that a conversion
+/// never drops data silently.
+///
+/// PLY has no place for polylines, points, object/group/smoothing-group/material ranges,
+/// material libraries or vertex weights; OBJ cannot store vertex weights together with colours,
+/// nor alphas without colours.
+#[must_use]
+pub fn unsupported_by(mesh: &PolyMesh, format: MeshFormat) -> Vec<String> {
+    fn count(n: usize, one: &str, many: &str) -> Option<String> {
+        match n {
+            0 => None,
+            1 => Some(format!("1 {one}")),
+            n => Some(format!("{n} {many}")),
+        }
+    }
+    let mut out = Vec::new();
+    match format {
+        MeshFormat::Ply => {
+            out.extend(count(mesh.num_lines(), "polyline (l)", "polylines (l)"));
+            out.extend(count(mesh.points().len(), "point (p)", "points (p)"));
+            out.extend(count(mesh.objects().len(), "object (o)", "objects (o)"));
+            out.extend(count(mesh.groups().len(), "group (g)", "groups (g)"));
+            out.extend(count(
+                mesh.smoothing_groups().len(),
+                "smoothing group (s)",
+                "smoothing groups (s)",
+            ));
+            out.extend(count(
+                mesh.materials().len(),
+                "material range (usemtl)",
+                "material ranges (usemtl)",
+            ));
+            out.extend(count(
+                mesh.material_libs().len(),
+                "material library (mtllib)",
+                "material libraries (mtllib)",
+            ));
+            if mesh.weights().is_some() {
+                out.push("vertex weights (w)".into());
+            }
+        }
+        MeshFormat::Obj => {
+            if mesh.weights().is_some() && mesh.colors().is_some() {
+                out.push("vertex weights (OBJ holds a weight or a colour per vertex)".into());
+            }
+            if mesh.alphas().is_some() && mesh.colors().is_none() {
+                out.push("vertex alphas (OBJ stores alpha only after a colour)".into());
+            }
+        }
+    }
+    out
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use luxel_geometry::{FaceRange, PolyMeshParts};
+    use luxel_math::Point3;
+
+    fn triangle_obj(extra: &str) -> String {
+        format!("{extra}v 0 0 0\nv 1 0 0\nv 0 1 0\nf 1 2 3\n")
+    }
+
+    #[test]
+    fn library_paths_outside_the_folder_are_refused() {
+        let d = tempfile::tempdir().unwrap();
+        let folder = d.path();
+        for (lib, why) in [
+            ("/etc/passwd", "absolute"),
+            ("../x.mtl", "climbs"),
+            ("a/../../x.mtl", "climbs"),
+            ("..\\..\\x.mtl", "climbs"),
+        ] {
+            let e = resolve_library(folder, lib, false).unwrap_err();
+            assert!(e.contains(why), "{lib}: {e}");
+            assert!(e.contains("--allow-outside-paths"), "{e}");
+            assert!(resolve_library(folder, lib, true).is_ok());
+        }
+        assert_eq!(
+            resolve_library(folder, "sub/../m.mtl", false).unwrap(),
+            folder.join("sub/../m.mtl")
+        );
+        assert_eq!(
+            resolve_library(folder, "tex\\m.mtl", false).unwrap(),
+            folder.join("tex/m.mtl")
+        );
+    }
+
+    #[cfg(unix)]
+    #[test]
+    fn link_leading_out_of_the_folder_is_refused() {
+        let d = tempfile::tempdir().unwrap();
+        let inner = d.path().join("obj");
+        std::fs::create_dir(&inner).unwrap();
+        std::fs::write(d.path().join("secret.mtl"), "newmtl s\n").unwrap();
+        std::os::unix::fs::symlink(d.path().join("secret.mtl"), inner.join("m.mtl")).unwrap();
+        let e = resolve_library(&inner, "m.mtl", false).unwrap_err();
+        assert!(e.contains("it leads to"), "{e}");
+        // A link that stays inside is fine.
+        std::fs::write(inner.join("real.mtl"), "newmtl r\n").unwrap();
+        std::os::unix::fs::symlink(inner.join("real.mtl"), inner.join("ok.mtl")).unwrap();
+        assert!(resolve_library(&inner, "ok.mtl", false).is_ok());
+    }
+
+    /// The review's reproduction: `mtllib /dev/zero` read until memory ran out, a FIFO hung.
+    /// Devices and FIFOs are refused without blocking, large files by size.
+    #[cfg(unix)]
+    #[test]
+    fn mtllib_devices_fifos_and_huge_files_are_not_read() {
+        let e = read_regular_file(Path::new("/dev/zero"), 1 << 20).unwrap_err();
+        assert!(e.contains("a character device"), "{e}");
+        let d = tempfile::tempdir().unwrap();
+        let fifo = d.path().join("pipe.mtl");
+        let made = std::process::Command::new("mkfifo")
+            .arg(&fifo)
+            .status()
+            .is_ok_and(|s| s.success());
+        if made {
+            // No writer: a blocking open would hang here.
+            let e = read_regular_file(&fifo, 1 << 20).unwrap_err();
+            assert!(e.contains("a FIFO"), "{e}");
+        }
+        let big = d.path().join("big.mtl");
+        std::fs::write(&big, vec![b'#'; 2000]).unwrap();
+        let e = read_regular_file(&big, 1000).unwrap_err();
+        assert!(e.contains("2000 bytes, more than the limit of 1000"), "{e}");
+        assert_eq!(read_regular_file(&big, 2000).unwrap().len(), 2000);
+    }
+
+    #[test]
+    fn obj_with_hostile_mtllib_reads_with_warnings() {
+        let d = tempfile::tempdir().unwrap();
+        let obj = d.path().join("m.obj");
+        std::fs::write(
+            &obj,
+            triangle_obj("mtllib /etc/passwd ../up.mtl missing.mtl good.mtl\n"),
+        )
+        .unwrap();
+        std::fs::write(d.path().join("good.mtl"), "newmtl g\nKd 1 0 0\n").unwrap();
+        let f = read_mesh(&obj).unwrap();
+        assert_eq!(f.materials.len(), 1);
+        assert_eq!(f.materials[0].name, "g");
+        assert_eq!(f.warnings.len(), 3, "{:#?}", f.warnings);
+        assert!(f.warnings[0].contains("'/etc/passwd' skipped: it is an absolute path"));
+        assert!(f.warnings[1].contains("'../up.mtl' skipped"));
+        assert!(f.warnings[2].contains("missing.mtl: material library not read: no such file"));
+    }
+
+    #[test]
+    fn mtl_warnings_are_capped_per_file() {
+        let d = tempfile::tempdir().unwrap();
+        let obj = d.path().join("m.obj");
+        std::fs::write(&obj, triangle_obj("mtllib noisy.mtl\n")).unwrap();
+        let noisy: String = (0..250).map(|i| format!("bogus{i}\n")).collect();
+        std::fs::write(d.path().join("noisy.mtl"), format!("newmtl n\n{noisy}")).unwrap();
+        let f = read_mesh(&obj).unwrap();
+        assert_eq!(f.warnings.len(), crate::mtl::MAX_WARNINGS + 1);
+        assert!(f
+            .warnings
+            .last()
+            .unwrap()
+            .ends_with("150 more warnings not shown"));
+    }
+
+    #[test]
+    fn format_option_overrides_the_extension() {
+        let d = tempfile::tempdir().unwrap();
+        let p = d.path().join("mesh.txt");
+        std::fs::write(&p, triangle_obj("")).unwrap();
+        assert!(matches!(
+            read_mesh(&p),
+            Err(ReadError::UnknownFormat { .. })
+        ));
+        let options = MeshReadOptions {
+            format: Some(MeshFormat::Obj),
+            ..MeshReadOptions::default()
+        };
+        assert_eq!(read_mesh_with(&p, &options).unwrap().mesh.num_faces(), 1);
+        let as_ply = MeshReadOptions {
+            format: Some(MeshFormat::Ply),
+            ..MeshReadOptions::default()
+        };
+        assert!(matches!(
+            read_mesh_with(&p, &as_ply),
+            Err(ReadError::Ply { .. })
+        ));
+    }
+
+    #[cfg(unix)]
+    #[test]
+    fn devices_are_not_mesh_files() {
+        let options = MeshReadOptions {
+            format: Some(MeshFormat::Obj),
+            ..MeshReadOptions::default()
+        };
+        let e = read_mesh_with(Path::new("/dev/zero"), &options).unwrap_err();
+        assert!(matches!(e, ReadError::NotAFile { .. }), "{e}");
+        assert_eq!(
+            e.to_string(),
+            "/dev/zero: is a character device, expected a mesh file (use '-' to read standard \
+             input)"
+        );
+    }
+
+    #[test]
+    fn sniff_skips_a_byte_order_mark() {
+        assert_eq!(
+            MeshFormat::sniff(b"\xEF\xBB\xBFply\nformat"),
+            MeshFormat::Ply
+        );
+        assert_eq!(MeshFormat::sniff(b"v 1 2 3\n"), MeshFormat::Obj);
+    }
+
+    #[test]
+    fn unsupported_parts_are_named() {
+        let mut p = PolyMeshParts {
+            positions: vec![Point3::ZERO; 3],
+            ..PolyMeshParts::default()
+        };
+        p.push_face(&[0, 1, 2]);
+        p.push_line(&[0, 1]);
+        p.points = vec![2];
+        p.groups = vec![
+            FaceRange {
+                name: "a".into(),
+                start: 0,
+            },
+            FaceRange {
+                name: "b".into(),
+                start: 1,
+            },
+        ];
+        p.materials = vec![FaceRange {
+            name: "m".into(),
+            start: 0,
+        }];
+        p.weights = Some(vec![1.0; 3]);
+        p.alphas = Some(vec![1.0; 3]);
+        let m = PolyMesh::from_parts(p).unwrap();
+        assert_eq!(
+            unsupported_by(&m, MeshFormat::Ply),
+            [
+                "1 polyline (l)",
+                "1 point (p)",
+                "2 groups (g)",
+                "1 material range (usemtl)",
+                "vertex weights (w)"
+            ]
+        );
+        assert_eq!(
+            unsupported_by(&m, MeshFormat::Obj),
+            ["vertex alphas (OBJ stores alpha only after a colour)"]
+        );
     }
 }

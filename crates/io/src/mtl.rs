@@ -197,7 +197,7 @@ impl MtlData {
 /// is an error: malformed and unknown statements are skipped with a warning each.
 pub fn read_mtl(bytes: &[u8]) -> Result<MtlData, MtlError> {
     // Columns on line 1 count from the first byte after the byte-order mark.
-    let bytes = bytes.strip_prefix(b"\xEF\xBB\xBF").unwrap_or(bytes);
+    let bytes = crate::text::strip_bom(bytes);
     if let Some(pos) = memchr::memchr(0, bytes) {
         return Err(MtlError::NotText {
             at: Location::of_offset(bytes, pos),

@@ -14,6 +14,26 @@ pub(crate) fn trim_ws(s: &[u8]) -> &[u8] {
     &s[start..end.max(start)]
 }
 
+/// The UTF-8 byte-order mark that some editors put before the first byte of a text file.
+pub(crate) const BOM: &[u8] = b"\xEF\xBB\xBF";
+
+/// `bytes` without a leading UTF-8 byte-order mark. Places in the result are counted from the
+/// first byte after the mark (which is invisible in editors), so a column on line 1 is the one
+/// an editor shows.
+pub(crate) fn strip_bom(bytes: &[u8]) -> &[u8] {
+    bytes.strip_prefix(BOM).unwrap_or(bytes)
+}
+
+/// The end of the token that starts at `s[i]`: the first whitespace or `#` (a comment may
+/// follow a value directly), or the end of `s`.
+#[inline]
+pub(crate) fn token_end(s: &[u8], i: usize) -> usize {
+    s[i..]
+        .iter()
+        .position(|&b| is_ws(b) || b == b'#')
+        .map_or(s.len(), |p| i + p)
+}
+
 /// Splits off the first whitespace-separated token: returns `(token, rest)`; the token is
 /// empty at the end of the line. `rest` starts right after the token.
 #[inline]
@@ -75,7 +95,7 @@ fn parse_f32_fast(tok: &[u8]) -> Option<f32> {
 }
 
 /// Parses a number of the usual shapes (see [`parse_f32`]) that starts at `s[start]` and ends
-/// at whitespace or the end of `s`: returns the value and the index where it ends. `None`
+/// at whitespace, a `#` (a comment right after the number) or the end of `s`: returns the value and the index where it ends. `None`
 /// when the token is anything else (an unusual form, garbage, or a value the fast path cannot
 /// round correctly); the caller then finds the token's end and uses [`parse_f32`].
 #[inline]
@@ -116,7 +136,7 @@ pub(crate) fn scan_f32(s: &[u8], start: usize) -> Option<(f32, usize)> {
         } else if (b == b'e' || b == b'E') && any {
             let e_start = i + 1;
             let mut j = e_start;
-            while j < s.len() && !WS[s[j] as usize] {
+            while j < s.len() && !WS[s[j] as usize] && s[j] != b'#' {
                 j += 1;
             }
             let e = parse_i64(&s[e_start..j])?;
@@ -126,7 +146,8 @@ pub(crate) fn scan_f32(s: &[u8], start: usize) -> Option<(f32, usize)> {
             exp10 += e;
             i = j;
             break;
-        } else if WS[b as usize] {
+        } else if WS[b as usize] || b == b'#' {
+            // A comment may follow a number directly (`v 1 2 3#c`).
             break;
         } else {
             return None;
@@ -286,5 +307,16 @@ mod tests {
         assert_eq!(split_token(b"  f 1 2"), (&b"f"[..], &b" 1 2"[..]));
         assert_eq!(split_token(b" \t "), (&b""[..], &b""[..]));
         assert_eq!(trim_ws(b" \tab c \r"), b"ab c");
+        assert_eq!(token_end(b"12#c", 0), 2);
+        assert_eq!(token_end(b"a b", 0), 1);
+        assert_eq!(strip_bom(b"\xEF\xBB\xBFv 1"), b"v 1");
+        assert_eq!(strip_bom(b"v 1"), b"v 1");
+    }
+
+    /// `v 1 2 3#c` is a vertex and a comment, as other readers take it.
+    #[test]
+    fn comment_right_after_a_number_ends_it() {
+        assert_eq!(scan_f32(b"3#c", 0), Some((3.0, 1)));
+        assert_eq!(scan_f32(b"1.5e3#", 0), Some((1500.0, 5)));
     }
 }

@@ -1,21 +1,25 @@
 //! OBJ reader tests: every statement form, relative indices, chunked parallel parsing, errors
 //! with their places, and agreement with the tobj crate on the shared corpus.
 
-use luxel_geometry::{FaceRange, PolyMesh, NO_INDEX};
+use luxel_geometry::{Attribute, FaceRange, PolyMesh, NO_INDEX};
 use luxel_io::obj::{read_obj, read_obj_with, write_obj, ObjError, ObjReadOptions};
 use luxel_io::Location;
 use luxel_math::{Normal3, Point2, Point3, Rgb};
 
 /// The first field in which two meshes differ, for readable failures on big meshes.
 fn first_difference(a: &PolyMesh, b: &PolyMesh) -> Option<String> {
+    let (a, b) = (a.clone().into_parts(), b.clone().into_parts());
     macro_rules! cmp {
         ($($f:ident),*) => {$(
             if a.$f != b.$f {
-                let i = a.$f.iter().zip(b.$f.iter()).position(|(x, y)| x != y);
+                let (x, y) = (format!("{:?}", a.$f), format!("{:?}", b.$f));
+                let i = x.bytes().zip(y.bytes()).position(|(p, q)| p != q).unwrap_or(0);
+                let from = i.saturating_sub(40);
                 return Some(format!(
-                    "{}: lengths {} vs {}, first differing index {:?}: {:?} vs {:?}",
-                    stringify!($f), a.$f.len(), b.$f.len(), i,
-                    i.and_then(|i| a.$f.get(i)), i.and_then(|i| b.$f.get(i))
+                    "{} differs near {:?} vs {:?}",
+                    stringify!($f),
+                    x.get(from..(i + 40).min(x.len())).unwrap_or_default(),
+                    y.get(from..(i + 40).min(y.len())).unwrap_or_default(),
                 ));
             }
         )*};
@@ -29,8 +33,6 @@ fn first_difference(a: &PolyMesh, b: &PolyMesh) -> Option<String> {
         normals,
         face_starts,
         corner_positions,
-        corner_uvs,
-        corner_normals,
         line_starts,
         line_vertices,
         points,
@@ -66,36 +68,40 @@ fn all_face_forms_and_attributes() {
         "v 0 0 0\nv 1 0 0 0.5\nv 1 1 0\nv 0 1 0\nvt 0 0\nvt 1\nvt 1 1 0\nvn 0 0 1\n\
          f 1 2 3\nf 1/1 2/2 3/3\nf 1//1 2//1 3//1\nf 1/1/1 2/2/1 3/3/1 4/1/1\n",
     );
-    assert_eq!(m.positions.len(), 4);
-    assert_eq!(m.weights, vec![1.0, 0.5, 1.0, 1.0]);
+    assert_eq!(m.positions().len(), 4);
+    assert_eq!(m.weights(), Some(&[1.0, 0.5, 1.0, 1.0][..]));
+    let n = NO_INDEX;
     assert_eq!(
-        m.uvs,
-        vec![
-            Point2::new(0.0, 0.0),
-            Point2::new(1.0, 0.0),
-            Point2::new(1.0, 1.0)
-        ]
+        m.uvs(),
+        &Attribute::PerCorner {
+            values: vec![
+                Point2::new(0.0, 0.0),
+                Point2::new(1.0, 0.0),
+                Point2::new(1.0, 1.0)
+            ],
+            indices: vec![n, n, n, 0, 1, 2, n, n, n, 0, 1, 2, 0],
+        }
     );
-    assert_eq!(m.normals, vec![Normal3::new(0.0, 0.0, 1.0)]);
+    assert_eq!(
+        m.normals(),
+        &Attribute::PerCorner {
+            values: vec![Normal3::new(0.0, 0.0, 1.0)],
+            indices: vec![n, n, n, n, n, n, 0, 0, 0, 0, 0, 0, 0],
+        }
+    );
     assert_eq!(m.num_faces(), 4);
     assert_eq!(m.face(3), &[0, 1, 2, 3]);
-    let n = NO_INDEX;
-    assert_eq!(m.corner_uvs, vec![n, n, n, 0, 1, 2, n, n, n, 0, 1, 2, 0]);
-    assert_eq!(
-        m.corner_normals,
-        vec![n, n, n, n, n, n, 0, 0, 0, 0, 0, 0, 0]
-    );
 }
 
 #[test]
 fn vertex_colours_and_alpha() {
     let m = read("v 0 0 0 1 0 0\nv 1 0 0\nv 0 1 0 0 0 1 0.5\nf 1 2 3\n");
     assert_eq!(
-        m.colors,
-        vec![Rgb::new(1.0, 0.0, 0.0), Rgb::WHITE, Rgb::new(0.0, 0.0, 1.0)]
+        m.colors(),
+        Some(&[Rgb::new(1.0, 0.0, 0.0), Rgb::WHITE, Rgb::new(0.0, 0.0, 1.0)][..])
     );
-    assert_eq!(m.alphas, vec![1.0, 1.0, 0.5]);
-    assert!(m.weights.is_empty());
+    assert_eq!(m.alphas(), Some(&[1.0, 1.0, 0.5][..]));
+    assert!(m.weights().is_none());
 }
 
 #[test]
@@ -107,16 +113,16 @@ fn relative_indices_lines_points_and_ranges() {
     assert_eq!(m.face(0), &[0, 1, 2]);
     assert_eq!(m.face(1), &[0, 1, 3]);
     assert_eq!(m.line(0), &[0, 1, 3]);
-    assert_eq!(m.points, vec![0, 1]);
-    assert_eq!(m.material_libs, vec!["a.mtl", "b.mtl"]);
+    assert_eq!(m.points(), &[0, 1]);
+    assert_eq!(m.material_libs(), &["a.mtl", "b.mtl"]);
     let r = |name: &str, start| FaceRange {
         name: name.into(),
         start,
     };
-    assert_eq!(m.objects, vec![r("thing", 0)]);
-    assert_eq!(m.groups, vec![r("left  side", 0), r("", 1)]);
-    assert_eq!(m.smoothing_groups, vec![r("1", 0), r("off", 1)]);
-    assert_eq!(m.materials, vec![r("red", 0)]);
+    assert_eq!(m.objects(), &[r("thing", 0)]);
+    assert_eq!(m.groups(), &[r("left  side", 0), r("", 1)]);
+    assert_eq!(m.smoothing_groups(), &[r("1", 0), r("off", 1)]);
+    assert_eq!(m.materials(), &[r("red", 0)]);
 }
 
 #[test]
@@ -125,7 +131,7 @@ fn whitespace_comments_crlf_tabs_and_continuations() {
         "# header\r\n\r\n   \t\r\nv\t0 0 0 # trailing comment\r\nv 1 0 0\r\nv 0 1 \\\r\n 0\r\n\
          v 1 1 0\nf 1 2 \\\n3 \\\n 4\n",
     );
-    assert_eq!(m.positions[2], Point3::new(0.0, 1.0, 0.0));
+    assert_eq!(m.positions()[2], Point3::new(0.0, 1.0, 0.0));
     assert_eq!(m.face(0), &[0, 1, 2, 3]);
 }
 
@@ -243,12 +249,12 @@ fn chunked_parallel_parse_equals_sequential() {
         assert_eq!(par.warnings, seq.warnings);
     }
     let m = &seq.mesh;
-    m.validate().unwrap();
-    assert_eq!(m.positions.len(), 20_000);
-    assert_eq!(m.weights.len(), 20_000);
-    assert_eq!(m.weights[0], 1.0);
-    assert_eq!(m.weights[19_999], 0.5);
-    assert_eq!(m.groups[0].name, "middle");
+    assert_eq!(m.positions().len(), 20_000);
+    let w = m.weights().unwrap();
+    assert_eq!(w.len(), 20_000);
+    assert_eq!(w[0], 1.0);
+    assert_eq!(w[19_999], 0.5);
+    assert_eq!(m.groups()[0].name, "middle");
     assert_eq!(m.num_lines(), 20);
 }
 
@@ -320,7 +326,7 @@ fn corpus_agrees_with_tobj() {
             faces += arities.len();
             for &i in &m.indices {
                 let p = &m.positions[3 * i as usize..3 * i as usize + 3];
-                let q = ours.positions[ours.corner_positions[c] as usize];
+                let q = ours.positions()[ours.corner_positions()[c] as usize];
                 assert_eq!(
                     [q.x, q.y, q.z],
                     [p[0], p[1], p[2]],
@@ -332,7 +338,7 @@ fn corpus_agrees_with_tobj() {
             corners += m.indices.len();
             if !m.texcoord_indices.is_empty() {
                 for (k, &ti) in m.texcoord_indices.iter().enumerate() {
-                    let t = ours.uvs[ours.corner_uvs[c - m.indices.len() + k] as usize];
+                    let t = ours.corner_uv(c - m.indices.len() + k).unwrap();
                     assert_eq!(
                         [t.x, t.y],
                         [
@@ -346,4 +352,41 @@ fn corpus_agrees_with_tobj() {
         assert_eq!(faces, ours.num_faces(), "{}", path.display());
         assert_eq!(corners, ours.num_corners(), "{}", path.display());
     }
+}
+
+/// A UTF-8 byte-order mark before `v` made the first vertex an unknown statement, so every face
+/// pointed at the wrong vertices. It is skipped; places are counted after it.
+#[test]
+fn byte_order_mark_is_skipped() {
+    let d = read_obj(b"\xEF\xBB\xBFv 0 0 0\nv 1 0 0\nv 0 1 0\nf 1 2 3\n").unwrap();
+    assert_eq!(d.warning_count, 0);
+    assert_eq!(d.mesh.num_vertices(), 3);
+    assert_eq!(d.mesh.positions()[0], Point3::ZERO);
+    let e = err("\u{feff}v 0 x 0\n");
+    assert_eq!(e.to_string(), "1:5: expected a number, found 'x'");
+}
+
+/// `v 1 2 3#c` (a comment right after a number) was an error; other readers take it as a
+/// vertex and a comment, and so does luxel, in every statement with numbers or indices.
+#[test]
+fn comment_right_after_a_number_is_accepted() {
+    let m = read(
+        "v 0 0 0#a\nv 1 0 0.5e1#b\nv 0 1 0\nvt 0.5 1#c\nvn 0 0 1#d\n\
+                  f 1/1/1 2/1/1 3/1/1#e\nl 1 2#f\np 3#g\nmtllib m.mtl#h\n",
+    );
+    assert_eq!(m.positions()[1], Point3::new(1.0, 0.0, 5.0));
+    assert_eq!(m.face(0), &[0, 1, 2]);
+    assert_eq!(m.corner_uv(2), Some(Point2::new(0.5, 1.0)));
+    assert_eq!(m.line(0), &[0, 1]);
+    assert_eq!(m.points(), &[2]);
+    assert_eq!(m.material_libs(), &["m.mtl"]);
+    // Slow-path forms too: relative indices and long mantissas.
+    let m = read("v 0.123456789012345678 0 0#x\nv 1 0 0\nv 0 1 0\nf -3 -2 -1#y\n");
+    assert_eq!(m.face(0), &[0, 1, 2]);
+    // The comment ends the statement: two numbers are still too few.
+    let e = err("v 0 0#0\n");
+    assert!(
+        e.to_string().starts_with("1:6: expected 3 coordinates"),
+        "{e}"
+    );
 }

@@ -1,6 +1,6 @@
 //! Property test: `read_obj(write_obj(m)) == m` for random meshes in canonical form.
 
-use luxel_geometry::{FaceRange, PolyMesh, NO_INDEX};
+use luxel_geometry::{Attribute, FaceRange, PolyMesh, PolyMeshParts, NO_INDEX};
 use luxel_io::obj::{read_obj, write_obj};
 use luxel_math::{Normal3, Point2, Point3, Rgb};
 use proptest::prelude::*;
@@ -38,40 +38,42 @@ prop_compose! {
         libs in prop::collection::vec("[a-z]{1,6}\\.mtl", 0..3),
         nt in Just(nt), nn in Just(nn), attr in Just(attr), _seed in Just(seed),
     ) -> PolyMesh {
-        let mut m = PolyMesh::new();
-        m.positions = positions.into_iter().map(|(x, y, z)| Point3::new(x, y, z)).collect();
+        let mut m = PolyMeshParts {
+            positions: positions.into_iter().map(|(x, y, z)| Point3::new(x, y, z)).collect(),
+            ..PolyMeshParts::default()
+        };
         match attr {
-            1 => m.weights = extra.iter().map(|e| e.0).collect(),
-            2 => m.colors = extra.iter().map(|e| Rgb::new(e.0, e.1, e.2)).collect(),
+            1 => m.weights = Some(extra.iter().map(|e| e.0).collect()),
+            2 => m.colors = Some(extra.iter().map(|e| Rgb::new(e.0, e.1, e.2)).collect()),
             3 => {
-                m.colors = extra.iter().map(|e| Rgb::new(e.0, e.1, e.2)).collect();
-                m.alphas = extra.iter().map(|e| e.3).collect();
+                m.colors = Some(extra.iter().map(|e| Rgb::new(e.0, e.1, e.2)).collect());
+                m.alphas = Some(extra.iter().map(|e| e.3).collect());
             }
             _ => {}
         }
-        m.uvs = uvs.into_iter().map(|(u, v)| Point2::new(u, v)).collect();
-        m.normals = normals.into_iter().map(|(x, y, z)| Normal3::new(x, y, z)).collect();
         let mut cuv = Vec::new();
         let mut cn = Vec::new();
         for f in &faces {
-            for &(v, t, n) in f {
-                m.corner_positions.push(v);
+            let corners: Vec<u32> = f.iter().map(|c| c.0).collect();
+            m.push_face(&corners);
+            for &(_, t, n) in f {
                 // The last value of each range means "no attribute at this corner".
                 cuv.push(if (t as usize) < nt { t } else { NO_INDEX });
                 cn.push(if (n as usize) < nn { n } else { NO_INDEX });
             }
-            m.face_starts.push(m.corner_positions.len() as u32);
         }
-        // Canonical form: an attribute index vector is empty when no corner has one.
-        if cuv.iter().any(|&t| t != NO_INDEX) {
-            m.corner_uvs = cuv;
+        // OBJ's form: an attribute is per corner when the file has values or indices for it.
+        let uv_values: Vec<Point2> = uvs.into_iter().map(|(u, v)| Point2::new(u, v)).collect();
+        if !uv_values.is_empty() {
+            m.uvs = Attribute::PerCorner { values: uv_values, indices: cuv };
         }
-        if cn.iter().any(|&n| n != NO_INDEX) {
-            m.corner_normals = cn;
+        let normal_values: Vec<Normal3> =
+            normals.into_iter().map(|(x, y, z)| Normal3::new(x, y, z)).collect();
+        if !normal_values.is_empty() {
+            m.normals = Attribute::PerCorner { values: normal_values, indices: cn };
         }
         for l in &lines {
-            m.line_vertices.extend_from_slice(l);
-            m.line_starts.push(m.line_vertices.len() as u32);
+            m.push_line(l);
         }
         m.points = points;
         m.objects = objects;
@@ -79,33 +81,41 @@ prop_compose! {
         m.smoothing_groups = smoothing;
         m.materials = materials;
         m.material_libs = libs;
-        m
+        PolyMesh::from_parts(m).unwrap()
     }
 }
 
 fn bits(m: &PolyMesh) -> Vec<u32> {
     let mut v = Vec::new();
     v.extend(
-        m.positions
+        m.positions()
             .iter()
             .flat_map(|p| [p.x, p.y, p.z])
             .map(f32::to_bits),
     );
-    v.extend(m.uvs.iter().flat_map(|p| [p.x, p.y]).map(f32::to_bits));
     v.extend(
-        m.normals
+        m.uvs()
+            .values()
+            .iter()
+            .flat_map(|p| [p.x, p.y])
+            .map(f32::to_bits),
+    );
+    v.extend(
+        m.normals()
+            .values()
             .iter()
             .flat_map(|p| [p.x, p.y, p.z])
             .map(f32::to_bits),
     );
-    v.extend(m.weights.iter().map(|w| w.to_bits()));
+    v.extend(m.weights().into_iter().flatten().map(|w| w.to_bits()));
     v.extend(
-        m.colors
-            .iter()
+        m.colors()
+            .into_iter()
+            .flatten()
             .flat_map(|c| [c.r, c.g, c.b])
             .map(f32::to_bits),
     );
-    v.extend(m.alphas.iter().map(|a| a.to_bits()));
+    v.extend(m.alphas().into_iter().flatten().map(|a| a.to_bits()));
     v
 }
 
@@ -114,7 +124,6 @@ proptest! {
 
     #[test]
     fn obj_write_then_read_is_identity(m in mesh()) {
-        m.validate().unwrap();
         let mut out = Vec::new();
         write_obj(&m, &mut out).unwrap();
         let back = read_obj(&out).map_err(|e| TestCaseError::fail(format!("{e}\n{}", String::from_utf8_lossy(&out))))?;

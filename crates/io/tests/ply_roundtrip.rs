@@ -2,7 +2,7 @@
 //! encodings.
 
 use luxel_geometry::unify::unify_corner_attributes;
-use luxel_geometry::{PolyMesh, NO_INDEX};
+use luxel_geometry::{Attribute, PolyMesh, PolyMeshParts, NO_INDEX};
 use luxel_io::ply::{read_ply, write_ply, PlyColorType, PlyFormat, PlyWriteOptions};
 use luxel_math::{Normal3, Point2, Point3, Rgb};
 use proptest::prelude::*;
@@ -23,46 +23,52 @@ fn write(mesh: &PolyMesh, format: PlyFormat, color_type: PlyColorType) -> Vec<u8
 /// Every float of a mesh as bits, so that `-0.0` and `0.0` differ.
 fn float_bits(m: &PolyMesh) -> Vec<u32> {
     let mut bits = Vec::new();
-    for p in &m.positions {
+    for p in m.positions() {
         bits.extend([p.x, p.y, p.z].map(f32::to_bits));
     }
-    for n in &m.normals {
+    for n in m.normals().values() {
         bits.extend([n.x, n.y, n.z].map(f32::to_bits));
     }
-    for t in &m.uvs {
+    for t in m.uvs().values() {
         bits.extend([t.x, t.y].map(f32::to_bits));
     }
-    for c in &m.colors {
+    for c in m.colors().into_iter().flatten() {
         bits.extend([c.r, c.g, c.b].map(f32::to_bits));
     }
-    bits.extend(m.alphas.iter().map(|a| a.to_bits()));
+    bits.extend(m.alphas().into_iter().flatten().map(|a| a.to_bits()));
     bits
 }
 
 /// Two quads with per-vertex normals, uvs, `k / 255` colours and alphas.
-fn attributed_quads() -> PolyMesh {
-    let mut m = PolyMesh::new();
+fn attributed_parts() -> PolyMeshParts {
+    let mut m = PolyMeshParts::default();
+    let (mut normals, mut uvs, mut colors, mut alphas) = (vec![], vec![], vec![], vec![]);
     for y in 0..2u8 {
         for x in 0..3u8 {
             let i = 3 * y + x;
             m.positions
                 .push(Point3::new(f32::from(x) * 0.1, f32::from(y) / 3.0, -1e-7));
-            m.normals.push(Normal3::new(0.0, -0.0, 1.0));
-            m.uvs.push(Point2::new(f32::from(x) / 2.0, f32::from(y)));
-            m.colors.push(Rgb::new(
+            normals.push(Normal3::new(0.0, -0.0, 1.0));
+            uvs.push(Point2::new(f32::from(x) / 2.0, f32::from(y)));
+            colors.push(Rgb::new(
                 f32::from(40 * i) / 255.0,
                 f32::from(255 - i) / 255.0,
                 1.0,
             ));
-            m.alphas.push(f32::from(i) / 255.0);
+            alphas.push(f32::from(i) / 255.0);
         }
     }
     m.push_face(&[0, 1, 4, 3]);
     m.push_face(&[1, 2, 5, 4]);
-    m.corner_uvs.clone_from(&m.corner_positions);
-    m.corner_normals.clone_from(&m.corner_positions);
-    m.validate().unwrap();
+    m.normals = Attribute::PerVertex(normals);
+    m.uvs = Attribute::PerVertex(uvs);
+    m.colors = Some(colors);
+    m.alphas = Some(alphas);
     m
+}
+
+fn attributed_quads() -> PolyMesh {
+    PolyMesh::from_parts(attributed_parts()).unwrap()
 }
 
 #[test]
@@ -77,14 +83,15 @@ fn all_formats_read_back_the_same_mesh() {
 
 #[test]
 fn uchar_colours_are_quantised_and_float_colours_exact() {
-    let mut m = attributed_quads();
-    m.colors[0] = Rgb::new(0.3, 1.5, -0.2);
-    m.alphas[0] = 0.001;
+    let mut p = attributed_parts();
+    p.colors.as_mut().unwrap()[0] = Rgb::new(0.3, 1.5, -0.2);
+    p.alphas.as_mut().unwrap()[0] = 0.001;
+    let m = PolyMesh::from_parts(p).unwrap();
     for format in FORMATS {
         let back = read_ply(&write(&m, format, PlyColorType::Uchar)).unwrap();
-        assert_eq!(back.colors[0], Rgb::new(77.0 / 255.0, 1.0, 0.0));
-        assert_eq!(back.alphas[0], 0.0);
-        assert_eq!(back.colors[1..], m.colors[1..]);
+        assert_eq!(back.colors().unwrap()[0], Rgb::new(77.0 / 255.0, 1.0, 0.0));
+        assert_eq!(back.alphas().unwrap()[0], 0.0);
+        assert_eq!(back.colors().unwrap()[1..], m.colors().unwrap()[1..]);
         let back = read_ply(&write(&m, format, PlyColorType::Float)).unwrap();
         assert_eq!(back, m);
     }
@@ -96,19 +103,24 @@ fn uchar_colours_are_quantised_and_float_colours_exact() {
 
 #[test]
 fn per_corner_attributes_are_unified_before_writing() {
-    let mut m = attributed_quads();
-    // A uv seam along the shared edge 1-4, and lines, ranges and weights PLY cannot hold.
-    m.uvs.push(Point2::new(0.75, 0.25));
-    m.corner_uvs[4] = 6;
-    m.corner_uvs[7] = NO_INDEX;
-    m.line_vertices = vec![0, 5];
-    m.line_starts = vec![0, 2];
-    m.weights = vec![1.0; 6];
-    m.validate().unwrap();
-    let mut expected = unify_corner_attributes(&m);
+    let mut p = attributed_parts();
+    // A uv seam along the shared edge 1-4, and lines and weights PLY cannot hold.
+    let Attribute::PerVertex(mut values) = p.uvs else {
+        unreachable!()
+    };
+    values.push(Point2::new(0.75, 0.25));
+    let mut indices = p.corner_positions.clone();
+    indices[4] = 6;
+    indices[7] = NO_INDEX;
+    p.uvs = Attribute::PerCorner { values, indices };
+    p.push_line(&[0, 5]);
+    p.weights = Some(vec![1.0; 6]);
+    let m = PolyMesh::from_parts(p).unwrap();
+    let mut expected = unify_corner_attributes(&m).unwrap().into_parts();
     expected.line_vertices.clear();
     expected.line_starts = vec![0];
-    expected.weights.clear();
+    expected.weights = None;
+    let expected = PolyMesh::from_parts(expected).unwrap();
     assert_eq!(expected.num_vertices(), 8);
     for format in FORMATS {
         assert_eq!(
@@ -139,9 +151,12 @@ fn large_faces_use_uint_counts() {
 
 #[test]
 fn point_clouds_have_no_face_element() {
-    let mut m = PolyMesh::new();
-    m.positions = vec![Point3::new(1.0, 2.0, 3.0), Point3::new(-4.0, 5.5, 6.0)];
-    m.normals = vec![Normal3::new(0.0, 1.0, 0.0); 2];
+    let m = PolyMesh::from_parts(PolyMeshParts {
+        positions: vec![Point3::new(1.0, 2.0, 3.0), Point3::new(-4.0, 5.5, 6.0)],
+        normals: Attribute::PerVertex(vec![Normal3::new(0.0, 1.0, 0.0); 2]),
+        ..PolyMeshParts::default()
+    })
+    .unwrap();
     for format in FORMATS {
         let bytes = write(&m, format, PlyColorType::Uchar);
         assert!(!String::from_utf8_lossy(&bytes).contains("element face"));
@@ -151,7 +166,8 @@ fn point_clouds_have_no_face_element() {
 
 fn float() -> impl Strategy<Value = f32> {
     use proptest::num::f32;
-    f32::POSITIVE | f32::NEGATIVE | f32::NORMAL | f32::SUBNORMAL | f32::ZERO | f32::INFINITE
+    // Finite values of every class (a mesh holds no NaN or infinity).
+    f32::POSITIVE | f32::NEGATIVE | f32::NORMAL | f32::SUBNORMAL | f32::ZERO
 }
 
 fn floats<const N: usize>(n: usize) -> impl Strategy<Value = Vec<[f32; N]>> {
@@ -183,24 +199,23 @@ fn mesh(uchar: bool) -> impl Strategy<Value = PolyMesh> {
             prop::option::of(prop::collection::vec(alpha, np)),
         )
             .prop_map(|(positions, faces, normals, uvs, colors, alphas)| {
-                let mut m = PolyMesh::new();
-                m.positions = positions.into_iter().map(Point3::from_array).collect();
+                let mut m = PolyMeshParts {
+                    positions: positions.into_iter().map(Point3::from_array).collect(),
+                    ..PolyMeshParts::default()
+                };
                 for f in &faces {
                     m.push_face(f);
                 }
                 if let Some(n) = normals {
-                    m.normals = n.into_iter().map(Normal3::from_array).collect();
-                    m.corner_normals.clone_from(&m.corner_positions);
+                    m.normals =
+                        Attribute::PerVertex(n.into_iter().map(Normal3::from_array).collect());
                 }
                 if let Some(t) = uvs {
-                    m.uvs = t.into_iter().map(Point2::from).collect();
-                    m.corner_uvs.clone_from(&m.corner_positions);
+                    m.uvs = Attribute::PerVertex(t.into_iter().map(Point2::from).collect());
                 }
-                if let Some(c) = colors {
-                    m.colors = c.into_iter().map(Rgb::from).collect();
-                }
-                m.alphas = alphas.unwrap_or_default();
-                m
+                m.colors = colors.map(|c| c.into_iter().map(Rgb::from).collect());
+                m.alphas = alphas;
+                PolyMesh::from_parts(m).unwrap()
             })
     })
 }
@@ -237,8 +252,10 @@ proptest! {
         );
         let mut bytes = header.into_bytes();
         bytes.extend_from_slice(&body);
+        // A mesh that reads is valid by construction; check that it writes and reads back.
         if let Ok(m) = read_ply(&bytes) {
-            prop_assert!(m.validate().is_ok());
+            let back = read_ply(&write(&m, PlyFormat::BinaryLittleEndian, PlyColorType::Float));
+            prop_assert_eq!(back.ok(), Some(m));
         }
     }
 }

@@ -38,6 +38,13 @@ impl Rgb {
         Self::new(v, v, v)
     }
 
+    /// True when all three components are finite (not NaN or infinite).
+    #[inline]
+    #[must_use]
+    pub fn is_finite(self) -> bool {
+        self.r.is_finite() && self.g.is_finite() && self.b.is_finite()
+    }
+
     /// The components as `[r, g, b]`.
     #[inline]
     #[must_use]

@@ -3,13 +3,18 @@
 //!
 //! The data folder is large and lives outside the repository. Tests that need it call
 //! [`shared_data`] and return early on `None`, so that a checkout without the data still
-//! builds and passes.
+//! builds and passes. CI sets [`REQUIRE_SHARED_DATA_ENV`] (`LUXEL_REQUIRE_SHARED_DATA=1`), and
+//! then a missing file fails the test instead, so a broken data path cannot pass silently.
 
 use std::path::{Path, PathBuf};
 
 /// Environment variable that, when set, names the shared data folder (the folder that holds
 /// `meshes/`, `ref/`, ...), overriding `../shared/data`.
 pub const SHARED_DATA_ENV: &str = "LUXEL_SHARED_DATA";
+
+/// Environment variable that, when set to `1` (or any value but empty and `0`), makes a
+/// missing shared data file a test failure (a panic in [`shared_data`]) instead of a skip.
+pub const REQUIRE_SHARED_DATA_ENV: &str = "LUXEL_REQUIRE_SHARED_DATA";
 
 /// The workspace root: the folder holding the root `Cargo.toml`, found from this crate's
 /// manifest directory (`<root>/crates/testkit`) at compile time.
@@ -48,19 +53,38 @@ fn data_dir_from(env: Option<std::ffi::OsString>) -> PathBuf {
 /// `skipping: <root>/../shared/data/meshes/stanford-bunny.obj not found (set LUXEL_SHARED_DATA ...)`,
 /// and returns `None`, so that a test can skip with
 /// `let Some(path) = shared_data("meshes/x.obj") else { return };`.
+///
+/// # Panics
+/// When the file is missing and [`REQUIRE_SHARED_DATA_ENV`] is set (CI): the test fails,
+/// naming the path.
 #[must_use]
 #[allow(clippy::print_stderr)] // Telling the developer why a test skipped is this helper's job.
 pub fn shared_data(rel: &str) -> Option<PathBuf> {
+    locate(rel, required(std::env::var_os(REQUIRE_SHARED_DATA_ENV)))
+}
+
+/// Whether the value of [`REQUIRE_SHARED_DATA_ENV`] asks for the data.
+fn required(value: Option<std::ffi::OsString>) -> bool {
+    value.is_some_and(|v| !v.is_empty() && v != "0")
+}
+
+#[allow(clippy::print_stderr)]
+fn locate(rel: &str, required: bool) -> Option<PathBuf> {
     let path = shared_data_dir().join(rel);
     if path.exists() {
-        Some(path)
-    } else {
-        eprintln!(
-            "skipping: {} not found (set {SHARED_DATA_ENV} to the shared data folder)",
-            path.display()
-        );
-        None
+        return Some(path);
     }
+    assert!(
+        !required,
+        "{} not found, and {REQUIRE_SHARED_DATA_ENV} is set: the shared data must be present \
+         (set {SHARED_DATA_ENV} to the folder that holds meshes/ and ref/)",
+        path.display()
+    );
+    eprintln!(
+        "skipping: {} not found (set {SHARED_DATA_ENV} to the shared data folder)",
+        path.display()
+    );
+    None
 }
 
 #[cfg(test)]
@@ -90,8 +114,25 @@ mod tests {
     }
 
     #[test]
-    fn missing_data_is_none() {
-        assert!(shared_data("no-such-folder/no-such-file.obj").is_none());
+    fn missing_data_is_none_unless_required() {
+        assert!(locate("no-such-folder/no-such-file.obj", false).is_none());
+        let required_run = std::panic::catch_unwind(|| locate("no-such-folder/x.obj", true));
+        let message = required_run.expect_err("a required missing file must fail");
+        let text = message
+            .downcast_ref::<String>()
+            .cloned()
+            .unwrap_or_default();
+        assert!(text.contains("no-such-folder/x.obj not found"), "{text}");
+        assert!(text.contains(REQUIRE_SHARED_DATA_ENV), "{text}");
+    }
+
+    #[test]
+    fn require_variable_values() {
+        assert!(!required(None));
+        assert!(!required(Some("".into())));
+        assert!(!required(Some("0".into())));
+        assert!(required(Some("1".into())));
+        assert!(required(Some("yes".into())));
     }
 
     #[test]

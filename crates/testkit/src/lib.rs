@@ -8,10 +8,16 @@
 //! - [`histogram`]: [`Histogram2d`] over a rectangle and [`DirectionHistogram`] over the
 //!   sphere or hemisphere in `(cos theta, phi)`, where every cell's solid angle is exact.
 //! - [`data`]: [`shared_data`] locates files in `../shared/data` and skips cleanly when they are
-//!   absent; [`workspace_root`].
+//!   absent (or fails, with `LUXEL_REQUIRE_SHARED_DATA=1`); [`workspace_root`].
+//! - [`alloc`]: [`CountingAllocator`], a global allocator that counts live and peak heap
+//!   bytes, for tests that bound memory.
+//! - [`halfedge`]: [`check_half_edge_mesh`], the one checker of the half-edge invariants.
+//! - [`reference`]: brute-force topology ([`reference::topology`]) sharing no code with
+//!   `luxel_geometry::topology`, to test it against.
 //!
-//! This crate depends on `std` only (not on `luxel-math`, which uses it in its tests), so it
-//! speaks in `f64` and `[f64; 3]`.
+//! The statistical helpers speak in `f64` and `[f64; 3]` (so that `luxel-math`'s own unit
+//! tests can use them without type clashes); the mesh helpers take `luxel-geometry` types and
+//! are meant for integration tests.
 //!
 //! # Example
 //! Testing a sampler of the uniform density on the unit square:
@@ -32,12 +38,17 @@
 
 #![warn(missing_docs)]
 
+pub mod alloc;
 pub mod chi2;
 pub mod data;
+pub mod halfedge;
 pub mod histogram;
 pub mod integrate;
+pub mod reference;
 
+pub use alloc::CountingAllocator;
 pub use chi2::{chi2_p_value, chi2_test, sidak_significance, Chi2Result};
-pub use data::{shared_data, shared_data_dir, workspace_root};
+pub use data::{shared_data, shared_data_dir, workspace_root, REQUIRE_SHARED_DATA_ENV};
+pub use halfedge::check_half_edge_mesh;
 pub use histogram::{DirectionHistogram, Histogram2d, SphereDomain};
 pub use integrate::{integrate_2d_midpoint, integrate_2d_simpson, simpson_1d};

@@ -1,16 +1,17 @@
 //! Wavefront OBJ: reading ([`read_obj`]) and writing ([`write_obj`]).
 //!
 //! The reader is byte-level and parallel for large files; see [`read_obj_with`]. The writer
-//! round-trips: `read_obj(write_obj(m)) == m` for every valid [`PolyMesh`] in canonical form
-//! (optional attribute vectors empty rather than all-default, names without leading or trailing
-//! whitespace or newlines, and not both `weights` and `colors`, which OBJ cannot hold together),
-//! because floats are written in the shortest form that reads back to the same bits.
+//! round-trips: `read_obj(write_obj(m)) == m` for every [`PolyMesh`] in OBJ's form (uvs and
+//! normals absent or per corner, not both weights and colours, no alphas without colours,
+//! names that [`check_obj_names`] accepts), because floats are written in the shortest form
+//! that reads back to the same bits. Every file it writes reads back: names that would not
+//! are refused.
 
 mod read;
 mod write;
 
 pub use read::{read_obj, read_obj_with, ObjData, ObjReadOptions, MAX_WARNINGS};
-pub use write::write_obj;
+pub use write::{check_obj_names, write_obj, ObjWriteError};
 
 use crate::error::Location;
 
@@ -42,6 +43,9 @@ pub enum ObjError {
         /// What was expected and what was found.
         message: String,
     },
+    /// The file describes a mesh luxel cannot hold (more elements than 32-bit indices reach).
+    #[error("{0}")]
+    Mesh(#[from] luxel_geometry::MeshError),
     /// A face, line or point references an element the file does not define.
     #[error("{at}: element {face} references {what} {index}, but the file defines only {count}")]
     IndexOutOfRange {
@@ -66,7 +70,7 @@ impl ObjError {
             ObjError::NotText { at }
             | ObjError::Syntax { at, .. }
             | ObjError::IndexOutOfRange { at, .. } => Some(*at),
-            ObjError::Empty | ObjError::NoGeometry => None,
+            ObjError::Empty | ObjError::NoGeometry | ObjError::Mesh(_) => None,
         }
     }
 }

@@ -7,8 +7,10 @@
 
 use super::{ObjError, ObjWarning};
 use crate::error::Location;
-use crate::text::{is_ws, parse_f32, parse_i64, scan_f32, split_token, trim_ws};
-use luxel_geometry::{to_u32, FaceRange, PolyMesh, NO_INDEX};
+use crate::text::{
+    is_ws, parse_f32, parse_i64, scan_f32, split_token, strip_bom, token_end, trim_ws,
+};
+use luxel_geometry::{Attribute, FaceRange, MeshError, PolyMesh, PolyMeshParts, NO_INDEX};
 use luxel_math::{Normal3, Point2, Point3, Rgb};
 use rayon::prelude::*;
 
@@ -58,13 +60,18 @@ pub fn read_obj(bytes: &[u8]) -> Result<ObjData, ObjError> {
 /// Supported: `v x y z [w]` and `v x y z r g b [a]`, `vt u [v [w]]` (w is dropped), `vn`,
 /// `f` with corners `v`, `v/vt`, `v//vn`, `v/vt/vn` and negative (relative) indices, polygons
 /// of any size, `l`, `p`, `o`, `g`, `s`, `usemtl`, `mtllib`, `#` comments, blank lines, CRLF,
-/// tabs, and a trailing backslash that continues a statement on the next line. Any other
-/// statement is skipped with a warning.
+/// tabs, a comment right after a value (`v 1 2 3#c`), a UTF-8 byte-order mark before the
+/// first statement (places are then counted from the byte after it), and a trailing backslash
+/// that continues a statement on the next line. Any other statement is skipped with a
+/// warning.
 ///
 /// # Errors
 /// An empty file, a binary file, a malformed number, a face with fewer than 3 corners, an
 /// index of 0 or out of range, or a file without any geometry; each with its line and column.
 pub fn read_obj_with(bytes: &[u8], options: &ObjReadOptions) -> Result<ObjData, ObjError> {
+    // A UTF-8 byte-order mark would turn the first statement into an unknown one (and shift
+    // every index after it); places are counted from the byte after it.
+    let bytes = strip_bom(bytes);
     if trim_ws(bytes).is_empty() && !bytes.contains(&b'\n') {
         return Err(ObjError::Empty);
     }
@@ -92,11 +99,11 @@ pub fn read_obj_with(bytes: &[u8], options: &ObjReadOptions) -> Result<ObjData, 
     for c in chunks {
         parsed.push(c?);
     }
-    let (mesh, warnings, warning_count) = merge(bytes, parsed)?;
-    if mesh.positions.is_empty() && mesh.num_faces() == 0 {
+    let (parts, warnings, warning_count) = merge(bytes, parsed)?;
+    if parts.positions.is_empty() && parts.num_faces() == 0 {
         return Err(ObjError::NoGeometry);
     }
-    check_indices(bytes, &mesh)?;
+    let mesh = PolyMesh::from_parts(parts).map_err(|e| locate_mesh_error(bytes, e))?;
     Ok(ObjData {
         mesh,
         warnings,
@@ -392,7 +399,8 @@ fn parse_statement(
                     format!("a line needs at least 2 vertices, found {n}"),
                 ));
             }
-            c.line_starts.push(to_u32(c.line_vertices.len()));
+            c.line_starts
+                .push(local_u32(c.line_vertices.len(), off(rest))?);
         }
         b"p" => {
             if parse_vertex_list(c, rest, first, off, Target::Point)? == 0 {
@@ -407,10 +415,10 @@ fn parse_statement(
         b"s" => push_range(&mut c.smoothing_groups, rest, &c.face_starts),
         b"usemtl" => push_range(&mut c.materials, rest, &c.face_starts),
         b"mtllib" => {
-            let mut r = rest;
+            let mut r = strip_comment(rest);
             loop {
                 let (tok, after) = split_token(r);
-                if tok.is_empty() || tok[0] == b'#' {
+                if tok.is_empty() {
                     break;
                 }
                 c.material_libs
@@ -459,10 +467,7 @@ fn parse_numbers(
         let (v, end) = match scan_f32(rest, i) {
             Some(fast) => fast,
             None => {
-                let end = rest[i..]
-                    .iter()
-                    .position(|&b| is_ws(b))
-                    .map_or(rest.len(), |p| i + p);
+                let end = token_end(rest, i);
                 let tok = &rest[i..end];
                 (number(tok, off(tok))?, end)
             }
@@ -502,11 +507,11 @@ fn parse_vertex_list(
     off: impl Fn(&[u8]) -> usize,
     target: Target,
 ) -> Result<usize, At> {
-    let mut r = rest;
+    let mut r = strip_comment(rest);
     let mut n = 0;
     loop {
         let (tok, after) = split_token(r);
-        if tok.is_empty() || tok[0] == b'#' {
+        if tok.is_empty() {
             return Ok(n);
         }
         let (v_part, _, _) = split_corner(tok);
@@ -521,7 +526,7 @@ fn parse_vertex_list(
             c.positions.len(),
             first,
             target,
-            to_u32(list_len),
+            local_u32(list_len, off(tok))?,
         )?;
         match target {
             Target::Point => c.points.push(v),
@@ -536,8 +541,23 @@ fn push_range(ranges: &mut Vec<FaceRange>, rest: &[u8], face_starts: &[u32]) {
     let name = trim_ws(strip_comment(rest));
     ranges.push(FaceRange {
         name: String::from_utf8_lossy(name).into_owned(),
-        start: to_u32(face_starts.len() - 1),
+        // A chunk's face count fits (its corners do, see `local_u32`); saturate regardless.
+        start: u32::try_from(face_starts.len() - 1).unwrap_or(u32::MAX),
     });
+}
+
+/// A chunk-local count as `u32`, or an error: luxel meshes index with 32 bits.
+#[inline]
+fn local_u32(n: usize, offset: usize) -> Result<u32, At> {
+    u32::try_from(n).map_err(|_| {
+        at(
+            offset,
+            format!(
+                "more than {} elements: luxel meshes index with 32 bits",
+                u32::MAX
+            ),
+        )
+    })
 }
 
 /// Drops a trailing `# comment`.
@@ -695,7 +715,7 @@ fn fast_corner(s: &[u8], i: usize) -> Option<(u32, Option<u32>, Option<u32>, usi
             j = e;
         }
     }
-    (j == s.len() || is_ws(s[j])).then_some((v, t, n, j))
+    (j == s.len() || is_ws(s[j]) || s[j] == b'#').then_some((v, t, n, j))
 }
 
 fn parse_face(
@@ -713,16 +733,13 @@ fn parse_face(
         if i == rest.len() || rest[i] == b'#' {
             break;
         }
-        let slot = to_u32(c.corner_positions.len());
+        let slot = local_u32(c.corner_positions.len(), off(&rest[i..]))?;
         // One pass over the usual forms with positive indices; anything else (relative
         // indices, errors) takes the general path below.
         let (vi, ti, ni, end) = if let Some(fast) = fast_corner(rest, i) {
             fast
         } else {
-            let tok_end = rest[i..]
-                .iter()
-                .position(|&b| is_ws(b))
-                .map_or(rest.len(), |p| i + p);
+            let tok_end = token_end(rest, i);
             let tok = &rest[i..tok_end];
             let o = off(tok);
             let (v, t, n) = split_corner(tok);
@@ -790,17 +807,19 @@ fn parse_face(
             format!("a face needs at least 3 vertices, found {corners}"),
         ));
     }
-    c.face_starts.push(to_u32(c.corner_positions.len()));
+    c.face_starts
+        .push(local_u32(c.corner_positions.len(), off(rest))?);
     Ok(())
 }
 
 /// Concatenates the chunks in order, resolving deferred relative indices and offsetting face
 /// ranges. Each chunk is dropped as soon as it is copied, so peak memory stays near twice the
-/// mesh.
+/// mesh. Offsets are added with checked arithmetic: a file with more than `u32::MAX` corners
+/// (or line vertices) is refused, naming the limit.
 fn merge(
     bytes: &[u8],
     mut chunks: Vec<Chunk>,
-) -> Result<(PolyMesh, Vec<ObjWarning>, usize), ObjError> {
+) -> Result<(PolyMeshParts, Vec<ObjWarning>, usize), ObjError> {
     let any_w = chunks.iter().any(|c| started(&c.weights, c.weights_from));
     let any_col = chunks.iter().any(|c| started(&c.colors, c.colors_from));
     let any_a = chunks.iter().any(|c| started(&c.alphas, c.alphas_from));
@@ -810,13 +829,16 @@ fn merge(
     let any_cn = chunks
         .iter()
         .any(|c| started(&c.corner_normals, c.corner_normals_from));
-    let mut mesh = PolyMesh::new();
+    let mut mesh = PolyMeshParts::default();
+    let (mut uvs, mut normals) = (Vec::new(), Vec::new());
+    let (mut weights, mut colors, mut alphas) = (Vec::new(), Vec::new(), Vec::new());
+    let (mut corner_uvs, mut corner_normals) = (Vec::new(), Vec::new());
     if chunks.len() == 1 {
         // The first chunk resolved everything itself: its vectors become the mesh's.
         let c = &mut chunks[0];
         mesh.positions = core::mem::take(&mut c.positions);
-        mesh.uvs = core::mem::take(&mut c.uvs);
-        mesh.normals = core::mem::take(&mut c.normals);
+        uvs = core::mem::take(&mut c.uvs);
+        normals = core::mem::take(&mut c.normals);
         mesh.corner_positions = core::mem::take(&mut c.corner_positions);
         mesh.face_starts = core::mem::take(&mut c.face_starts);
         mesh.line_starts = core::mem::take(&mut c.line_starts);
@@ -825,8 +847,8 @@ fn merge(
     } else {
         let total = |f: &dyn Fn(&Chunk) -> usize| chunks.iter().map(f).sum::<usize>();
         mesh.positions.reserve_exact(total(&|c| c.positions.len()));
-        mesh.uvs.reserve_exact(total(&|c| c.uvs.len()));
-        mesh.normals.reserve_exact(total(&|c| c.normals.len()));
+        uvs.reserve_exact(total(&|c| c.uvs.len()));
+        normals.reserve_exact(total(&|c| c.normals.len()));
         mesh.corner_positions
             .reserve_exact(total(&|c| c.corner_positions.len()));
         mesh.face_starts
@@ -841,10 +863,10 @@ fn merge(
         let (ov, ot, on, oc, of, olv, op) = if multi {
             (
                 mesh.positions.len(),
-                mesh.uvs.len(),
-                mesh.normals.len(),
+                uvs.len(),
+                normals.len(),
                 mesh.corner_positions.len(),
-                mesh.num_faces(),
+                mesh.face_starts.len() - 1,
                 mesh.line_vertices.len(),
                 mesh.points.len(),
             )
@@ -859,38 +881,27 @@ fn merge(
         };
         if multi {
             mesh.positions.extend_from_slice(&c.positions);
-            mesh.uvs.extend_from_slice(&c.uvs);
-            mesh.normals.extend_from_slice(&c.normals);
+            uvs.extend_from_slice(&c.uvs);
+            normals.extend_from_slice(&c.normals);
             mesh.corner_positions.extend_from_slice(&c.corner_positions);
-            let ocu = to_u32(oc);
-            mesh.face_starts
-                .extend(c.face_starts[1..].iter().map(|&s| s + ocu));
-            let olvu = to_u32(olv);
+            extend_offsets(&mut mesh.face_starts, &c.face_starts, oc, "face corners")?;
             mesh.line_vertices.extend_from_slice(&c.line_vertices);
-            mesh.line_starts
-                .extend(c.line_starts[1..].iter().map(|&s| s + olvu));
+            extend_offsets(&mut mesh.line_starts, &c.line_starts, olv, "line vertices")?;
             mesh.points.extend_from_slice(&c.points);
         }
         // Optional attributes: the default where this chunk (or its start) had none.
         if any_w {
-            fill_attr(&mut mesh.weights, ov, &c.weights, c.weights_from, cv, 1.0);
+            fill_attr(&mut weights, ov, &c.weights, c.weights_from, cv, 1.0);
         }
         if any_col {
-            fill_attr(
-                &mut mesh.colors,
-                ov,
-                &c.colors,
-                c.colors_from,
-                cv,
-                Rgb::WHITE,
-            );
+            fill_attr(&mut colors, ov, &c.colors, c.colors_from, cv, Rgb::WHITE);
         }
         if any_a {
-            fill_attr(&mut mesh.alphas, ov, &c.alphas, c.alphas_from, cv, 1.0);
+            fill_attr(&mut alphas, ov, &c.alphas, c.alphas_from, cv, 1.0);
         }
         if any_cuv {
             fill_attr(
-                &mut mesh.corner_uvs,
+                &mut corner_uvs,
                 oc,
                 &c.corner_uvs,
                 c.corner_uvs_from,
@@ -901,7 +912,7 @@ fn merge(
         if any_cn {
             let from = c.corner_normals_from;
             fill_attr(
-                &mut mesh.corner_normals,
+                &mut corner_normals,
                 oc,
                 &c.corner_normals,
                 from,
@@ -929,31 +940,80 @@ fn merge(
             let s = fx.slot as usize;
             match fx.target {
                 Target::CornerPosition => mesh.corner_positions[oc + s] = g,
-                Target::CornerUv => mesh.corner_uvs[oc + s] = g,
-                Target::CornerNormal => mesh.corner_normals[oc + s] = g,
+                Target::CornerUv => corner_uvs[oc + s] = g,
+                Target::CornerNormal => corner_normals[oc + s] = g,
                 Target::LineVertex => mesh.line_vertices[olv + s] = g,
                 Target::Point => mesh.points[op + s] = g,
             }
         }
-        let ofu = to_u32(of);
+        let ofu = u32::try_from(of).map_err(|_| too_large("faces", of))?;
         for (dst, src) in [
             (&mut mesh.objects, c.objects),
             (&mut mesh.groups, c.groups),
             (&mut mesh.smoothing_groups, c.smoothing_groups),
             (&mut mesh.materials, c.materials),
         ] {
-            dst.extend(src.into_iter().map(|r| FaceRange {
-                name: r.name,
-                start: r.start + ofu,
-            }));
+            for r in src {
+                let start = r
+                    .start
+                    .checked_add(ofu)
+                    .ok_or_else(|| too_large("faces", of))?;
+                dst.push(FaceRange {
+                    name: r.name,
+                    start,
+                });
+            }
         }
         mesh.material_libs.append(&mut c.material_libs);
         warning_count += c.warning_count;
         warnings_raw.append(&mut c.warnings);
     }
+    let nc = mesh.corner_positions.len();
+    mesh.uvs = per_corner_attribute(uvs, corner_uvs, any_cuv, nc);
+    mesh.normals = per_corner_attribute(normals, corner_normals, any_cn, nc);
+    mesh.weights = any_w.then_some(weights);
+    mesh.colors = any_col.then_some(colors);
+    mesh.alphas = any_a.then_some(alphas);
     warnings_raw.truncate(MAX_WARNINGS);
     let warnings = locate_warnings(bytes, warnings_raw);
     Ok((mesh, warnings, warning_count))
+}
+
+/// An OBJ attribute: absent when the file has neither values nor corner indices for it, else
+/// per corner (corners without an index get [`NO_INDEX`]).
+fn per_corner_attribute<T>(
+    values: Vec<T>,
+    mut indices: Vec<u32>,
+    any: bool,
+    nc: usize,
+) -> Attribute<T> {
+    if values.is_empty() && !any {
+        return Attribute::None;
+    }
+    indices.resize(nc, NO_INDEX);
+    Attribute::PerCorner { values, indices }
+}
+
+/// Appends a chunk's CSR offsets (without its leading 0) shifted by `offset`, refusing a total
+/// beyond `u32::MAX`.
+fn extend_offsets(
+    dst: &mut Vec<u32>,
+    src: &[u32],
+    offset: usize,
+    what: &'static str,
+) -> Result<(), ObjError> {
+    let last = src.last().map_or(0, |&s| s as usize);
+    let total = offset + last;
+    let base = u32::try_from(offset)
+        .ok()
+        .filter(|_| u32::try_from(total).is_ok())
+        .ok_or_else(|| too_large(what, total))?;
+    dst.extend(src[1..].iter().map(|&s| s + base));
+    Ok(())
+}
+
+fn too_large(what: &'static str, count: usize) -> ObjError {
+    ObjError::Mesh(MeshError::TooLarge { what, count })
 }
 
 /// Appends one chunk's optional attribute: `count` entries, of which those before `from` are
@@ -1006,59 +1066,32 @@ fn locate_warnings(bytes: &[u8], raw: Vec<(usize, String)>) -> Vec<ObjWarning> {
     out
 }
 
-/// Checks every index against the final counts; on failure, finds the statement in the file
-/// to report its place.
-fn check_indices(bytes: &[u8], mesh: &PolyMesh) -> Result<(), ObjError> {
-    let nv = to_u32(mesh.positions.len());
-    let nt = to_u32(mesh.uvs.len());
-    let nn = to_u32(mesh.normals.len());
-    let bad_corner = mesh
-        .corner_positions
-        .iter()
-        .position(|&v| v >= nv)
-        .map(|c| (c, "vertex", mesh.corner_positions[c], nv))
-        .or_else(|| {
-            mesh.corner_uvs
-                .iter()
-                .position(|&t| t != NO_INDEX && t >= nt)
-                .map(|c| (c, "texture coordinate", mesh.corner_uvs[c], nt))
-        })
-        .or_else(|| {
-            mesh.corner_normals
-                .iter()
-                .position(|&n| n != NO_INDEX && n >= nn)
-                .map(|c| (c, "normal", mesh.corner_normals[c], nn))
-        });
-    if let Some((corner, what, index, count)) = bad_corner {
-        let face = mesh.face_starts.partition_point(|&s| s as usize <= corner) - 1;
-        return Err(ObjError::IndexOutOfRange {
-            at: find_statement(bytes, b"f", face),
-            face,
+/// Turns the mesh check's refusal into an OBJ error: an index out of range gets the place of
+/// its statement (found by a second pass over the file, on the error path only).
+fn locate_mesh_error(bytes: &[u8], e: MeshError) -> ObjError {
+    match e {
+        MeshError::IndexOutOfRange {
+            element,
+            item,
             what,
-            index: u64::from(index) + 1,
-            count: count as usize,
-        });
+            index,
+            count,
+        } => {
+            let kw: &[u8] = match element {
+                "line" => b"l",
+                "point" => b"p",
+                _ => b"f",
+            };
+            ObjError::IndexOutOfRange {
+                at: find_statement(bytes, kw, item),
+                face: item,
+                what,
+                index: u64::from(index) + 1,
+                count,
+            }
+        }
+        other => ObjError::Mesh(other),
     }
-    if let Some(i) = mesh.line_vertices.iter().position(|&v| v >= nv) {
-        let line = mesh.line_starts.partition_point(|&s| s as usize <= i) - 1;
-        return Err(ObjError::IndexOutOfRange {
-            at: find_statement(bytes, b"l", line),
-            face: line,
-            what: "vertex",
-            index: u64::from(mesh.line_vertices[i]) + 1,
-            count: nv as usize,
-        });
-    }
-    if let Some(i) = mesh.points.iter().position(|&v| v >= nv) {
-        return Err(ObjError::IndexOutOfRange {
-            at: find_statement(bytes, b"p", i),
-            face: i,
-            what: "vertex",
-            index: u64::from(mesh.points[i]) + 1,
-            count: nv as usize,
-        });
-    }
-    Ok(())
 }
 
 /// The place of the `n`-th (0-based) statement with keyword `kw` (for `p`, the `n`-th point

@@ -1,56 +1,153 @@
 //! The OBJ writer.
 
-use luxel_geometry::{FaceRange, PolyMesh, NO_INDEX};
+use luxel_geometry::{Attribute, PolyMesh};
 use std::io::{self, Write};
 
-/// Writes `mesh` as OBJ text to `out` (buffer it: this issues many small writes... it wraps
-/// `out` in a `BufWriter` itself).
-///
-/// Floats are written with Rust's shortest round-trip formatting, so reading the file back
-/// gives the same bits. Face ranges become `o`, `g`, `s` and `usemtl` statements before the
-/// face they start at, in that order; polylines and points follow the faces.
+/// Why [`write_obj`] failed.
+#[derive(Debug, thiserror::Error)]
+#[non_exhaustive]
+pub enum ObjWriteError {
+    /// The output could not be written.
+    #[error("{0}")]
+    Io(#[from] io::Error),
+    /// A name would not read back as written (it would break the line structure of the file
+    /// or be changed by the reader). Nothing was written.
+    #[error("{what} {index} ({name:?}) cannot be written to OBJ: {reason}")]
+    Name {
+        /// "object", "group", "smoothing group", "material" or "material library".
+        what: &'static str,
+        /// Its index in its list.
+        index: usize,
+        /// The name.
+        name: String,
+        /// Why not.
+        reason: &'static str,
+    },
+}
+
+impl From<ObjWriteError> for io::Error {
+    /// Keeps an I/O error as it is (so a closed pipe stays `BrokenPipe`); a name problem
+    /// becomes `InvalidInput` with the message.
+    fn from(e: ObjWriteError) -> Self {
+        match e {
+            ObjWriteError::Io(e) => e,
+            other => io::Error::new(io::ErrorKind::InvalidInput, other.to_string()),
+        }
+    }
+}
+
+/// Checks that every name of `mesh` reads back unchanged from an OBJ file.
 ///
 /// # Errors
-/// Any error of `out`.
-pub fn write_obj<W: Write>(mesh: &PolyMesh, out: W) -> io::Result<()> {
+/// [`ObjWriteError::Name`] for the first name that would not.
+pub fn check_obj_names(mesh: &PolyMesh) -> Result<(), ObjWriteError> {
+    let what = |kw: &str| match kw {
+        "o" => "object",
+        "g" => "group",
+        "s" => "smoothing group",
+        _ => "material",
+    };
+    for (kw, ranges) in mesh.face_range_lists() {
+        for (i, r) in ranges.iter().enumerate() {
+            check_name(what(kw), i, &r.name, true)?;
+        }
+    }
+    for (i, lib) in mesh.material_libs().iter().enumerate() {
+        check_name("material library", i, lib, false)?;
+        if lib.is_empty() {
+            return Err(name_error("material library", i, lib, "it is empty"));
+        }
+    }
+    Ok(())
+}
+
+fn name_error(what: &'static str, index: usize, name: &str, reason: &'static str) -> ObjWriteError {
+    ObjWriteError::Name {
+        what,
+        index,
+        name: name.to_owned(),
+        reason,
+    }
+}
+
+fn check_name(
+    what: &'static str,
+    index: usize,
+    name: &str,
+    spaces_inside: bool,
+) -> Result<(), ObjWriteError> {
+    let err = |reason| Err(name_error(what, index, name, reason));
+    if name.chars().any(|c| c.is_control()) {
+        return err("it holds a control character (a line break, a NUL, ...)");
+    }
+    if name.contains('#') {
+        return err("'#' starts a comment in OBJ");
+    }
+    if name.trim() != name {
+        return err("readers drop leading and trailing whitespace");
+    }
+    if name.ends_with('\\') {
+        return err("a trailing backslash continues the line in OBJ");
+    }
+    if !spaces_inside && name.contains(char::is_whitespace) {
+        return err("whitespace separates material library names in OBJ");
+    }
+    Ok(())
+}
+
+/// Writes `mesh` as OBJ text to `out` (it is buffered internally).
+///
+/// Floats are written with Rust's shortest round-trip formatting, so reading the file back
+/// gives the same bits. Per-vertex uvs and normals are written one per position and indexed
+/// like the positions; per-corner ones as they are indexed. Face ranges become `o`, `g`, `s`
+/// and `usemtl` statements before the face they start at, in that order; polylines and points
+/// follow the faces.
+///
+/// OBJ stores a weight (`v x y z w`) or a colour with optional alpha (`v x y z r g b [a]`) per
+/// vertex, not both and not an alpha alone: weights are not written when the mesh has
+/// colours, and alphas not without colours (see `crate::mesh_file::unsupported_by`, which
+/// names what a format drops).
+///
+/// # Errors
+/// [`ObjWriteError::Name`] before anything is written when a name would not read back
+/// ([`check_obj_names`]); [`ObjWriteError::Io`] when writing fails.
+pub fn write_obj<W: Write>(mesh: &PolyMesh, out: W) -> Result<(), ObjWriteError> {
+    check_obj_names(mesh)?;
     let mut w = io::BufWriter::with_capacity(1 << 16, out);
     writeln!(w, "# written by luxel {}", env!("CARGO_PKG_VERSION"))?;
-    for lib in &mesh.material_libs {
+    for lib in mesh.material_libs() {
         writeln!(w, "mtllib {lib}")?;
     }
-    let has_w = !mesh.weights.is_empty() && mesh.colors.is_empty();
-    let has_c = !mesh.colors.is_empty();
-    let has_a = has_c && !mesh.alphas.is_empty();
-    for (i, p) in mesh.positions.iter().enumerate() {
+    let colors = mesh.colors();
+    let weights = mesh.weights().filter(|_| colors.is_none());
+    let alphas = mesh.alphas().filter(|_| colors.is_some());
+    for (i, p) in mesh.positions().iter().enumerate() {
         write!(w, "v {} {} {}", p.x, p.y, p.z)?;
-        if has_w {
-            write!(w, " {}", mesh.weights[i])?;
+        if let Some(wt) = weights {
+            write!(w, " {}", wt[i])?;
         }
-        if has_c {
-            let c = mesh.colors[i];
+        if let Some(c) = colors {
+            let c = c[i];
             write!(w, " {} {} {}", c.r, c.g, c.b)?;
-            if has_a {
-                write!(w, " {}", mesh.alphas[i])?;
+            if let Some(a) = alphas {
+                write!(w, " {}", a[i])?;
             }
         }
         w.write_all(b"\n")?;
     }
-    for t in &mesh.uvs {
+    for t in mesh.uvs().values() {
         writeln!(w, "vt {} {}", t.x, t.y)?;
     }
-    for n in &mesh.normals {
+    for n in mesh.normals().values() {
         writeln!(w, "vn {} {} {}", n.x, n.y, n.z)?;
     }
+    let has_uv = !matches!(mesh.uvs(), Attribute::None);
+    let has_n = !matches!(mesh.normals(), Attribute::None);
+    let lists = mesh.face_range_lists();
     let mut cursors = [0usize; 4];
-    let lists: [(&[FaceRange], &str); 4] = [
-        (&mesh.objects, "o"),
-        (&mesh.groups, "g"),
-        (&mesh.smoothing_groups, "s"),
-        (&mesh.materials, "usemtl"),
-    ];
     let mut buf = itoa_buf::Buf::default();
     for f in 0..=mesh.num_faces() {
-        for (k, (ranges, kw)) in lists.iter().enumerate() {
+        for (k, (kw, ranges)) in lists.iter().enumerate() {
             while cursors[k] < ranges.len() && ranges[cursors[k]].start as usize <= f {
                 let name = &ranges[cursors[k]].name;
                 if name.is_empty() {
@@ -67,16 +164,16 @@ pub fn write_obj<W: Write>(mesh: &PolyMesh, out: W) -> io::Result<()> {
         w.write_all(b"f")?;
         for c in mesh.face_corners(f) {
             w.write_all(b" ")?;
-            w.write_all(buf.format(mesh.corner_positions[c]))?;
-            let t = mesh.corner_uvs.get(c).copied().unwrap_or(NO_INDEX);
-            let n = mesh.corner_normals.get(c).copied().unwrap_or(NO_INDEX);
-            if t != NO_INDEX {
+            w.write_all(buf.format(mesh.corner_positions()[c]))?;
+            let t = has_uv.then(|| mesh.corner_uv_index(c)).flatten();
+            let n = has_n.then(|| mesh.corner_normal_index(c)).flatten();
+            if let Some(t) = t {
                 w.write_all(b"/")?;
                 w.write_all(buf.format(t))?;
-            } else if n != NO_INDEX {
+            } else if n.is_some() {
                 w.write_all(b"/")?;
             }
-            if n != NO_INDEX {
+            if let Some(n) = n {
                 w.write_all(b"/")?;
                 w.write_all(buf.format(n))?;
             }
@@ -91,15 +188,16 @@ pub fn write_obj<W: Write>(mesh: &PolyMesh, out: W) -> io::Result<()> {
         }
         w.write_all(b"\n")?;
     }
-    if !mesh.points.is_empty() {
+    if !mesh.points().is_empty() {
         w.write_all(b"p")?;
-        for &v in &mesh.points {
+        for &v in mesh.points() {
             w.write_all(b" ")?;
             w.write_all(buf.format(v))?;
         }
         w.write_all(b"\n")?;
     }
-    w.flush()
+    w.flush()?;
+    Ok(())
 }
 
 /// Formats 1-based OBJ indices without allocating.
@@ -125,5 +223,73 @@ mod itoa_buf {
             }
             &self.0[p..]
         }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use luxel_geometry::{FaceRange, PolyMeshParts};
+    use luxel_math::Point3;
+
+    fn named(group: &str, lib: &str) -> PolyMesh {
+        let mut p = PolyMeshParts {
+            positions: vec![Point3::ZERO; 3],
+            ..PolyMeshParts::default()
+        };
+        p.push_face(&[0, 1, 2]);
+        p.groups.push(FaceRange {
+            name: group.into(),
+            start: 0,
+        });
+        p.material_libs.push(lib.into());
+        PolyMesh::from_parts(p).unwrap()
+    }
+
+    /// A name with a line break would inject statements (`g a\nf 1 2 3`); such names, and
+    /// others the reader would change, are refused before anything is written.
+    #[test]
+    fn names_that_would_not_read_back_are_refused() {
+        for (group, lib) in [
+            ("a\nf 1 2 3", "m.mtl"),
+            ("a\0", "m.mtl"),
+            ("a # b", "m.mtl"),
+            (" a", "m.mtl"),
+            ("a\\", "m.mtl"),
+            ("a", "my lib.mtl"),
+            ("a", ""),
+        ] {
+            let mut out = Vec::new();
+            let e = write_obj(&named(group, lib), &mut out).unwrap_err();
+            assert!(
+                matches!(e, ObjWriteError::Name { .. }),
+                "{group:?} {lib:?}: {e}"
+            );
+            assert!(out.is_empty());
+        }
+        let e = write_obj(&named("a\nb", "m.mtl"), Vec::new()).unwrap_err();
+        assert_eq!(
+            e.to_string(),
+            "group 0 (\"a\\nb\") cannot be written to OBJ: it holds a control character (a line \
+             break, a NUL, ...)"
+        );
+        let mut out = Vec::new();
+        write_obj(&named("two words", "m.mtl"), &mut out).unwrap();
+        assert!(String::from_utf8(out).unwrap().contains("\ng two words\n"));
+    }
+
+    #[test]
+    fn io_errors_keep_their_kind() {
+        struct Closed;
+        impl Write for Closed {
+            fn write(&mut self, _: &[u8]) -> io::Result<usize> {
+                Err(io::ErrorKind::BrokenPipe.into())
+            }
+            fn flush(&mut self) -> io::Result<()> {
+                Ok(())
+            }
+        }
+        let e = write_obj(&named("g", "m.mtl"), Closed).unwrap_err();
+        assert_eq!(io::Error::from(e).kind(), io::ErrorKind::BrokenPipe);
     }
 }
