@@ -1,8 +1,11 @@
-//! The OBJ reader must never panic; what it accepts must validate and survive a round trip.
+//! The OBJ reader must never panic; the chunked parallel parse must equal the sequential one;
+//! what it accepts must write as OBJ and PLY and read back unchanged (every file luxel writes
+//! is one luxel reads).
 #![no_main]
 
 use libfuzzer_sys::fuzz_target;
 use luxel_io::obj::{read_obj, read_obj_with, write_obj, ObjReadOptions};
+use luxel_io::ply::{read_ply, write_ply, PlyWriteOptions};
 
 fuzz_target!(|data: &[u8]| {
     let seq = read_obj_with(data, &ObjReadOptions { parallel: false, chunk_size: usize::MAX });
@@ -14,12 +17,19 @@ fuzz_target!(|data: &[u8]| {
         _ => panic!("chunked and sequential parses disagree: {seq:?} vs {par:?}"),
     }
     if let Ok(d) = seq {
-        d.mesh.validate().expect("accepted meshes are valid");
         let mut out = Vec::new();
-        write_obj(&d.mesh, &mut out).unwrap();
+        write_obj(&d.mesh, &mut out).expect("a mesh read from OBJ writes as OBJ");
         let back = read_obj(&out).expect("written OBJ reads back");
-        // Floats round-trip bit for bit; compare bits so that -0.0 vs 0.0 would show.
-        assert_eq!(back.mesh.positions.len(), d.mesh.positions.len());
-        assert_eq!(back.mesh.corner_positions, d.mesh.corner_positions);
+        // The reader's meshes are in OBJ's form, so the round trip is exact (bits included:
+        // PartialEq on f32 would let -0.0 equal 0.0, so compare the positions' bits too).
+        let bits = |m: &luxel_geometry::PolyMesh| {
+            m.positions().iter().flat_map(|p| [p.x, p.y, p.z]).map(f32::to_bits).collect::<Vec<_>>()
+        };
+        assert_eq!(bits(&back.mesh), bits(&d.mesh));
+        assert_eq!(back.mesh, d.mesh);
+        let mut ply = Vec::new();
+        write_ply(&d.mesh, &mut ply, &PlyWriteOptions::default()).unwrap();
+        let back = read_ply(&ply).expect("written PLY reads back");
+        assert_eq!(back.num_faces(), d.mesh.num_faces());
     }
 });

@@ -92,6 +92,24 @@ impl<T> Attribute<T> {
         matches!(self, Attribute::None)
     }
 
+    /// The corner indices of an [`Attribute::PerCorner`] attribute.
+    #[must_use]
+    pub fn corner_indices(&self) -> Option<&[u32]> {
+        match self {
+            Attribute::PerCorner { indices, .. } => Some(indices),
+            _ => None,
+        }
+    }
+
+    /// The values of an [`Attribute::PerVertex`] attribute (one per position).
+    #[must_use]
+    pub fn per_vertex(&self) -> Option<&[T]> {
+        match self {
+            Attribute::PerVertex(v) => Some(v),
+            _ => None,
+        }
+    }
+
     /// The index into [`Attribute::values`] that corner `c` (at position `position`) selects.
     fn index_of(&self, c: usize, position: u32) -> Option<u32> {
         match self {
@@ -118,22 +136,8 @@ impl<T> Attribute<T> {
 /// element exceeds [`MAX_ELEMENTS`].
 #[derive(Clone, Debug, PartialEq)]
 pub struct PolyMesh {
-    positions: Vec<Point3>,
-    weights: Option<Vec<f32>>,
-    colors: Option<Vec<Rgb>>,
-    alphas: Option<Vec<f32>>,
-    uvs: Attribute<Point2>,
-    normals: Attribute<Normal3>,
-    face_starts: Vec<u32>,
-    corner_positions: Vec<u32>,
-    line_starts: Vec<u32>,
-    line_vertices: Vec<u32>,
-    points: Vec<u32>,
-    objects: Vec<FaceRange>,
-    groups: Vec<FaceRange>,
-    smoothing_groups: Vec<FaceRange>,
-    materials: Vec<FaceRange>,
-    material_libs: Vec<String>,
+    /// The data, checked; never handed out mutably.
+    p: PolyMeshParts,
 }
 
 /// The data of a [`PolyMesh`] with public fields: fill it in (or take a mesh apart with
@@ -351,65 +355,13 @@ impl PolyMesh {
     /// algorithms). Checked in debug builds (and so under the fuzzers).
     pub(crate) fn from_parts_unchecked(parts: PolyMeshParts) -> Self {
         debug_assert_eq!(validate(&parts), Ok(()));
-        let PolyMeshParts {
-            positions,
-            weights,
-            colors,
-            alphas,
-            uvs,
-            normals,
-            face_starts,
-            corner_positions,
-            line_starts,
-            line_vertices,
-            points,
-            objects,
-            groups,
-            smoothing_groups,
-            materials,
-            material_libs,
-        } = parts;
-        Self {
-            positions,
-            weights,
-            colors,
-            alphas,
-            uvs,
-            normals,
-            face_starts,
-            corner_positions,
-            line_starts,
-            line_vertices,
-            points,
-            objects,
-            groups,
-            smoothing_groups,
-            materials,
-            material_libs,
-        }
+        Self { p: parts }
     }
 
     /// Takes the mesh apart into its (public) data, to change it and build it again.
     #[must_use]
     pub fn into_parts(self) -> PolyMeshParts {
-        PolyMeshParts {
-            positions: self.positions,
-            weights: self.weights,
-            colors: self.colors,
-            alphas: self.alphas,
-            uvs: self.uvs,
-            normals: self.normals,
-            face_starts: self.face_starts,
-            corner_positions: self.corner_positions,
-            line_starts: self.line_starts,
-            line_vertices: self.line_vertices,
-            points: self.points,
-            objects: self.objects,
-            groups: self.groups,
-            smoothing_groups: self.smoothing_groups,
-            materials: self.materials,
-            material_libs: self.material_libs,
-        }
+        self.p
     }
 
     /// Appends a face with position indices only. Where uvs or normals are per corner, the new
@@ -427,24 +379,24 @@ impl PolyMesh {
             });
         }
         for &v in corners {
-            check_index("face", face, "vertex", v, self.positions.len(), false)?;
+            check_index("face", face, "vertex", v, self.p.positions.len(), false)?;
         }
-        let total = self.corner_positions.len() + corners.len();
+        let total = self.p.corner_positions.len() + corners.len();
         let end = u32::try_from(total).map_err(|_| MeshError::TooLarge {
             what: "corners",
             count: total,
         })?;
-        self.corner_positions.extend_from_slice(corners);
+        self.p.corner_positions.extend_from_slice(corners);
         for attr_indices in [
-            per_corner_indices(&mut self.uvs),
-            per_corner_indices(&mut self.normals),
+            per_corner_indices(&mut self.p.uvs),
+            per_corner_indices(&mut self.p.normals),
         ]
         .into_iter()
         .flatten()
         {
             attr_indices.resize(total, NO_INDEX);
         }
-        self.face_starts.push(end);
+        self.p.face_starts.push(end);
         Ok(())
     }
 
@@ -453,9 +405,9 @@ impl PolyMesh {
     /// # Errors
     /// [`MeshError::NonFinite`] if `f` returns a non-finite point; the mesh is unchanged then.
     pub fn map_positions(&mut self, f: impl FnMut(Point3) -> Point3) -> Result<(), MeshError> {
-        let moved: Vec<Point3> = self.positions.iter().copied().map(f).collect();
+        let moved: Vec<Point3> = self.p.positions.iter().copied().map(f).collect();
         check_points("position", &moved)?;
-        self.positions = moved;
+        self.p.positions = moved;
         Ok(())
     }
 
@@ -463,17 +415,17 @@ impl PolyMesh {
     /// with their uv and normal indices, are read backwards from its first corner, so that
     /// the first corner stays first.
     pub fn reverse_faces(&mut self) {
-        let starts = &self.face_starts;
+        let starts = &self.p.face_starts;
         let flip = |v: &mut Vec<u32>| {
             for w in starts.windows(2) {
                 let face = &mut v[w[0] as usize..w[1] as usize];
                 face[1..].reverse();
             }
         };
-        flip(&mut self.corner_positions);
+        flip(&mut self.p.corner_positions);
         for indices in [
-            per_corner_indices(&mut self.uvs),
-            per_corner_indices(&mut self.normals),
+            per_corner_indices(&mut self.p.uvs),
+            per_corner_indices(&mut self.p.normals),
         ]
         .into_iter()
         .flatten()
@@ -485,32 +437,32 @@ impl PolyMesh {
     /// Number of vertices (positions), referenced or not.
     #[must_use]
     pub fn num_vertices(&self) -> usize {
-        self.positions.len()
+        self.p.positions.len()
     }
 
     /// Number of faces.
     #[must_use]
     pub fn num_faces(&self) -> usize {
-        self.face_starts.len() - 1
+        self.p.face_starts.len() - 1
     }
 
     /// Number of face corners (the sum of all face sizes).
     #[must_use]
     pub fn num_corners(&self) -> usize {
-        self.corner_positions.len()
+        self.p.corner_positions.len()
     }
 
     /// Number of polylines.
     #[must_use]
     pub fn num_lines(&self) -> usize {
-        self.line_starts.len() - 1
+        self.p.line_starts.len() - 1
     }
 
     /// The corner range of face `f`. Panics if `f >= num_faces()`, like slice indexing.
     #[inline]
     #[must_use]
     pub fn face_corners(&self, f: usize) -> core::ops::Range<usize> {
-        self.face_starts[f] as usize..self.face_starts[f + 1] as usize
+        self.p.face_starts[f] as usize..self.p.face_starts[f + 1] as usize
     }
 
     /// The position indices of face `f`. Panics if `f >= num_faces()`, like slice indexing
@@ -518,7 +470,7 @@ impl PolyMesh {
     #[inline]
     #[must_use]
     pub fn face(&self, f: usize) -> &[u32] {
-        &self.corner_positions[self.face_corners(f)]
+        &self.p.corner_positions[self.face_corners(f)]
     }
 
     /// The position indices of face `f`, or `None` if there is no such face.
@@ -529,160 +481,161 @@ impl PolyMesh {
 
     /// Iterates over the faces as slices of position indices.
     pub fn faces(&self) -> impl ExactSizeIterator<Item = &[u32]> + '_ {
-        self.face_starts
+        self.p
+            .face_starts
             .windows(2)
-            .map(|w| &self.corner_positions[w[0] as usize..w[1] as usize])
+            .map(|w| &self.p.corner_positions[w[0] as usize..w[1] as usize])
     }
 
     /// The positions of face `f`'s corners. Panics if `f >= num_faces()`.
     pub fn face_points(&self, f: usize) -> impl ExactSizeIterator<Item = Point3> + '_ {
-        self.face(f).iter().map(|&i| self.positions[i as usize])
+        self.face(f).iter().map(|&i| self.p.positions[i as usize])
     }
 
     /// Position indices of polyline `i`. Panics if `i >= num_lines()`.
     #[must_use]
     pub fn line(&self, i: usize) -> &[u32] {
-        &self.line_vertices[self.line_starts[i] as usize..self.line_starts[i + 1] as usize]
+        &self.p.line_vertices[self.p.line_starts[i] as usize..self.p.line_starts[i + 1] as usize]
     }
 
     /// True when every face is a triangle.
     #[must_use]
     pub fn is_triangle_mesh(&self) -> bool {
-        self.face_starts.windows(2).all(|w| w[1] - w[0] == 3)
+        self.p.face_starts.windows(2).all(|w| w[1] - w[0] == 3)
     }
 
     /// Vertex positions, finite.
     #[must_use]
     pub fn positions(&self) -> &[Point3] {
-        &self.positions
+        &self.p.positions
     }
 
     /// OBJ's `w` per position, if the mesh has them.
     #[must_use]
     pub fn weights(&self) -> Option<&[f32]> {
-        self.weights.as_deref()
+        self.p.weights.as_deref()
     }
 
     /// Vertex colours, one per position, if the mesh has them.
     #[must_use]
     pub fn colors(&self) -> Option<&[Rgb]> {
-        self.colors.as_deref()
+        self.p.colors.as_deref()
     }
 
     /// Vertex alphas, one per position, if the mesh has them.
     #[must_use]
     pub fn alphas(&self) -> Option<&[f32]> {
-        self.alphas.as_deref()
+        self.p.alphas.as_deref()
     }
 
     /// Texture coordinates and where they live.
     #[must_use]
     pub fn uvs(&self) -> &Attribute<Point2> {
-        &self.uvs
+        &self.p.uvs
     }
 
     /// Normals (as stored, not necessarily unit length) and where they live.
     #[must_use]
     pub fn normals(&self) -> &Attribute<Normal3> {
-        &self.normals
+        &self.p.normals
     }
 
     /// The index into `uvs().values()` that corner `c` uses, if any. Panics if
     /// `c >= num_corners()`.
     #[must_use]
     pub fn corner_uv_index(&self, c: usize) -> Option<u32> {
-        self.uvs.index_of(c, self.corner_positions[c])
+        self.p.uvs.index_of(c, self.p.corner_positions[c])
     }
 
     /// The texture coordinate of corner `c`, if it has one. Panics if `c >= num_corners()`.
     #[must_use]
     pub fn corner_uv(&self, c: usize) -> Option<Point2> {
         let i = self.corner_uv_index(c)?;
-        self.uvs.values().get(i as usize).copied()
+        self.p.uvs.values().get(i as usize).copied()
     }
 
     /// The index into `normals().values()` that corner `c` uses, if any. Panics if
     /// `c >= num_corners()`.
     #[must_use]
     pub fn corner_normal_index(&self, c: usize) -> Option<u32> {
-        self.normals.index_of(c, self.corner_positions[c])
+        self.p.normals.index_of(c, self.p.corner_positions[c])
     }
 
     /// The stored normal of corner `c`, if it has one. Panics if `c >= num_corners()`.
     #[must_use]
     pub fn corner_normal(&self, c: usize) -> Option<Normal3> {
         let i = self.corner_normal_index(c)?;
-        self.normals.values().get(i as usize).copied()
+        self.p.normals.values().get(i as usize).copied()
     }
 
     /// Offsets of each face's corners: `num_faces() + 1` entries, starting with 0.
     #[must_use]
     pub fn face_starts(&self) -> &[u32] {
-        &self.face_starts
+        &self.p.face_starts
     }
 
     /// Position index of each corner.
     #[must_use]
     pub fn corner_positions(&self) -> &[u32] {
-        &self.corner_positions
+        &self.p.corner_positions
     }
 
     /// Offsets of each polyline's vertices: `num_lines() + 1` entries, starting with 0.
     #[must_use]
     pub fn line_starts(&self) -> &[u32] {
-        &self.line_starts
+        &self.p.line_starts
     }
 
     /// Position indices of all polyline vertices.
     #[must_use]
     pub fn line_vertices(&self) -> &[u32] {
-        &self.line_vertices
+        &self.p.line_vertices
     }
 
     /// Point elements (OBJ `p`): position indices.
     #[must_use]
     pub fn points(&self) -> &[u32] {
-        &self.points
+        &self.p.points
     }
 
     /// Object ranges (`o`).
     #[must_use]
     pub fn objects(&self) -> &[FaceRange] {
-        &self.objects
+        &self.p.objects
     }
 
     /// Group ranges (`g`).
     #[must_use]
     pub fn groups(&self) -> &[FaceRange] {
-        &self.groups
+        &self.p.groups
     }
 
     /// Smoothing-group ranges (`s`).
     #[must_use]
     pub fn smoothing_groups(&self) -> &[FaceRange] {
-        &self.smoothing_groups
+        &self.p.smoothing_groups
     }
 
     /// Material ranges (`usemtl`).
     #[must_use]
     pub fn materials(&self) -> &[FaceRange] {
-        &self.materials
+        &self.p.materials
     }
 
     /// Material libraries named by `mtllib`, in file order.
     #[must_use]
     pub fn material_libs(&self) -> &[String] {
-        &self.material_libs
+        &self.p.material_libs
     }
 
     /// The four kinds of face ranges with their OBJ keywords, in the order OBJ writes them.
     #[must_use]
     pub fn face_range_lists(&self) -> [(&'static str, &[FaceRange]); 4] {
         [
-            ("o", &self.objects),
-            ("g", &self.groups),
-            ("s", &self.smoothing_groups),
-            ("usemtl", &self.materials),
+            ("o", &self.p.objects),
+            ("g", &self.p.groups),
+            ("s", &self.p.smoothing_groups),
+            ("usemtl", &self.p.materials),
         ]
     }
 }
@@ -934,6 +887,18 @@ pub(crate) fn face_of_corner(starts: &[u32], i: usize) -> usize {
     starts
         .partition_point(|&s| s as usize <= i)
         .saturating_sub(1)
+}
+
+/// `ranges` with each start mapped through `new_start` (the new index of each old face, with
+/// one entry past the last face), for algorithms that split or drop faces.
+pub(crate) fn remap_ranges(ranges: &[FaceRange], new_start: &[u32]) -> Vec<FaceRange> {
+    ranges
+        .iter()
+        .map(|r| FaceRange {
+            name: r.name.clone(),
+            start: new_start[r.start as usize],
+        })
+        .collect()
 }
 
 /// Converts a count that a valid mesh bounds (at most [`MAX_ELEMENTS`]) to `u32`.

@@ -37,7 +37,9 @@
 use luxel_math::{Point3d, Vector3d};
 
 use crate::measure::polygon_vector_area;
-use crate::mesh::{checked_u32, idx, Attribute, FaceRange, MeshError, PolyMesh, PolyMeshParts};
+use crate::mesh::{
+    checked_u32, idx, remap_ranges, Attribute, FaceRange, MeshError, PolyMesh, PolyMeshParts,
+};
 
 /// Splits every face of `mesh` into triangles by ear clipping (see the module docs); a face
 /// with `n` corners becomes `n − 2` triangles, consecutive in face order.
@@ -62,19 +64,14 @@ pub fn triangulate(mesh: &PolyMesh) -> Result<PolyMesh, MeshError> {
     }
     let nt = total;
     checked_u32(3 * nt, "corners")?;
-    let remap = |ranges: &[FaceRange]| -> Vec<FaceRange> {
-        ranges
-            .iter()
-            .map(|r| FaceRange {
-                name: r.name.clone(),
-                start: first_triangle[r.start as usize],
-            })
-            .collect()
-    };
+    let remap = |ranges: &[FaceRange]| remap_ranges(ranges, &first_triangle);
     let src = mesh.clone().into_parts();
     let mut corner_positions = Vec::with_capacity(3 * nt);
-    let mut uv_indices = per_corner(&src.uvs).map(|_| Vec::with_capacity(3 * nt));
-    let mut normal_indices = per_corner(&src.normals).map(|_| Vec::with_capacity(3 * nt));
+    let mut uv_indices = src.uvs.corner_indices().map(|_| Vec::with_capacity(3 * nt));
+    let mut normal_indices = src
+        .normals
+        .corner_indices()
+        .map(|_| Vec::with_capacity(3 * nt));
 
     let mut clipper = EarClipper::default();
     let mut points: Vec<Point3d> = Vec::new();
@@ -95,10 +92,11 @@ pub fn triangulate(mesh: &PolyMesh) -> Result<PolyMesh, MeshError> {
             for &local in t {
                 let c = start + local;
                 corner_positions.push(src.corner_positions[c]);
-                if let (Some(out), Some(inp)) = (&mut uv_indices, per_corner(&src.uvs)) {
+                if let (Some(out), Some(inp)) = (&mut uv_indices, src.uvs.corner_indices()) {
                     out.push(inp[c]);
                 }
-                if let (Some(out), Some(inp)) = (&mut normal_indices, per_corner(&src.normals)) {
+                if let (Some(out), Some(inp)) = (&mut normal_indices, src.normals.corner_indices())
+                {
                     out.push(inp[c]);
                 }
             }
@@ -124,14 +122,6 @@ pub fn triangulate(mesh: &PolyMesh) -> Result<PolyMesh, MeshError> {
         ..src
     };
     Ok(PolyMesh::from_parts_unchecked(parts))
-}
-
-/// The corner indices of a per-corner attribute.
-fn per_corner<T>(a: &Attribute<T>) -> Option<&[u32]> {
-    match a {
-        Attribute::PerCorner { indices, .. } => Some(indices),
-        _ => None,
-    }
 }
 
 /// Triangulates one polygon given by its corners in order: `n − 2` triangles of corner

@@ -58,7 +58,7 @@ use std::hash::{BuildHasher, Hasher};
 
 use luxel_math::Point3;
 
-use crate::mesh::{idx, Attribute, FaceRange, PolyMesh, PolyMeshParts, MAX_ELEMENTS};
+use crate::mesh::{idx, remap_ranges, Attribute, FaceRange, PolyMesh, PolyMeshParts, MAX_ELEMENTS};
 
 /// Why [`weld`] refused to run.
 #[derive(Clone, Debug, PartialEq, thiserror::Error)]
@@ -123,8 +123,8 @@ pub fn weld(mesh: &PolyMesh, eps: f32) -> Result<PolyMesh, WeldError> {
         split_attribute(mesh.uvs(), |v| kept.iter().map(|&k| v[k]).collect());
     let (normal_values, mut normal_indices) =
         split_attribute(mesh.normals(), |v| kept.iter().map(|&k| v[k]).collect());
-    let uv_in = corner_indices(mesh.uvs());
-    let normal_in = corner_indices(mesh.normals());
+    let uv_in = mesh.uvs().corner_indices();
+    let normal_in = mesh.normals().corner_indices();
 
     // Faces: collapse runs of corners on one position, drop faces with < 3 corners.
     out.corner_positions.reserve(mesh.num_corners());
@@ -170,15 +170,7 @@ pub fn weld(mesh: &PolyMesh, eps: f32) -> Result<PolyMesh, WeldError> {
         }
         faces_before.push(idx(out.face_starts.len() - 1));
     }
-    let remap = |ranges: &[FaceRange]| -> Vec<FaceRange> {
-        ranges
-            .iter()
-            .map(|r| FaceRange {
-                name: r.name.clone(),
-                start: faces_before[r.start as usize],
-            })
-            .collect()
-    };
+    let remap = |ranges: &[FaceRange]| remap_ranges(ranges, &faces_before);
     out.objects = remap(mesh.objects());
     out.groups = remap(mesh.groups());
     out.smoothing_groups = remap(mesh.smoothing_groups());
@@ -216,13 +208,6 @@ fn split_attribute<T: Clone>(
         Attribute::PerCorner { values, indices } => {
             (values.clone(), Some(Vec::with_capacity(indices.len())))
         }
-    }
-}
-
-fn corner_indices<T>(a: &Attribute<T>) -> Option<&[u32]> {
-    match a {
-        Attribute::PerCorner { indices, .. } => Some(indices),
-        _ => None,
     }
 }
 

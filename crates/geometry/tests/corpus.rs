@@ -281,14 +281,21 @@ fn corpus_counts_match_sources_md() {
             r.num_vertices - r.num_referenced_vertices,
             r.unreferenced_vertices.len()
         );
-        // SOURCES.md says "no degenerate faces", which holds for repeated indices; but four
-        // ogre triangles have three collinear corners (same x and y, exactly zero area).
-        let degenerate: &[u32] = if file == "ogre.obj" {
-            &[2073, 3353, 64201, 65481]
-        } else {
-            &[]
-        };
-        assert_eq!(r.degenerate_faces, degenerate, "{file}");
+        // SOURCES.md says "no degenerate faces", which holds for repeated indices; but some
+        // ogre triangles have three collinear corners. Found here by brute force: the exact
+        // cross product of the f32 corners (differences of f32 values and their products are
+        // exact in f64 for these magnitudes) is zero.
+        let exactly_flat: Vec<u32> = (0..m.num_faces())
+            .filter(|&f| {
+                let face = m.face(f);
+                let p = |i: usize| m.positions()[face[i] as usize].as_f64();
+                (1..face.len() - 1)
+                    .all(|i| (p(i) - p(0)).cross(p(i + 1) - p(0)) == luxel_math::Vector3d::ZERO)
+            })
+            .map(|f| u32::try_from(f).unwrap())
+            .collect();
+        assert_eq!(r.degenerate_faces, exactly_flat, "{file}");
+        assert_eq!(!exactly_flat.is_empty(), file == "ogre.obj", "{file}");
         // The default tolerance finds no face that is not exactly flat.
         assert_eq!(
             topology::degenerate_faces_with_tolerance(&m, 0.0),

@@ -466,33 +466,14 @@ fn read_input(path: &Path) -> Result<Bytes, ReadError> {
         path: path.to_path_buf(),
         source,
     };
-    // Check before opening: opening some devices has effects, and a FIFO is opened on purpose.
+    // Check before opening (opening some devices has effects; a FIFO is opened on purpose),
+    // and again on the opened file, which may not be the one checked.
     if let Ok(meta) = std::fs::metadata(path) {
-        if meta.is_dir() {
-            return Err(ReadError::IsDirectory {
-                path: path.to_path_buf(),
-            });
-        }
-        if let Some(what) = special_kind(&meta).filter(|&w| w != "a FIFO") {
-            return Err(ReadError::NotAFile {
-                path: path.to_path_buf(),
-                what,
-            });
-        }
+        check_input_kind(path, &meta)?;
     }
     let file = std::fs::File::open(path).map_err(io_err)?;
     let meta = file.metadata().map_err(io_err)?;
-    if meta.is_dir() {
-        return Err(ReadError::IsDirectory {
-            path: path.to_path_buf(),
-        });
-    }
-    if let Some(what) = special_kind(&meta).filter(|&w| w != "a FIFO") {
-        return Err(ReadError::NotAFile {
-            path: path.to_path_buf(),
-            what,
-        });
-    }
+    check_input_kind(path, &meta)?;
     if meta.is_file() && meta.len() >= 1 << 20 {
         // SAFETY: the map is read-only and lives only while the file is parsed. Another
         // process truncating the file meanwhile could fault (SIGBUS); that is the accepted
@@ -503,6 +484,22 @@ fn read_input(path: &Path) -> Result<Bytes, ReadError> {
         let mut v = Vec::with_capacity(usize::try_from(meta.len()).unwrap_or(0));
         (&file).read_to_end(&mut v).map_err(io_err)?;
         Ok(Bytes::Owned(v))
+    }
+}
+
+/// Refuses a folder, a device or a socket as the mesh file to read.
+fn check_input_kind(path: &Path, meta: &std::fs::Metadata) -> Result<(), ReadError> {
+    if meta.is_dir() {
+        return Err(ReadError::IsDirectory {
+            path: path.to_path_buf(),
+        });
+    }
+    match special_kind(meta).filter(|&w| w != "a FIFO") {
+        Some(what) => Err(ReadError::NotAFile {
+            path: path.to_path_buf(),
+            what,
+        }),
+        None => Ok(()),
     }
 }
 

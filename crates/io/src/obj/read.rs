@@ -1129,3 +1129,29 @@ fn find_statement(bytes: &[u8], kw: &[u8], n: usize) -> Location {
     }
     Location::of_offset(bytes, bytes.len())
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// The merge added chunk offsets in `u32` and would wrap past 4 G corners; the sum is
+    /// checked and a file beyond the limit is refused, naming it.
+    #[test]
+    fn merged_offsets_past_u32_are_an_error_not_a_wrap() {
+        let mut starts = vec![0u32, 7];
+        extend_offsets(&mut starts, &[0, 3, 9], 7, "face corners").unwrap();
+        assert_eq!(starts, [0, 7, 10, 16]);
+        let near = u32::MAX as usize - 5;
+        let e = extend_offsets(&mut starts, &[0, 3, 9], near, "face corners").unwrap_err();
+        assert_eq!(
+            e.to_string(),
+            format!(
+                "the mesh has {} face corners; luxel meshes hold at most 4294967295 (32-bit \
+                 indices)",
+                near + 9
+            )
+        );
+        assert_eq!(starts.len(), 4, "nothing appended on error");
+        assert!(local_u32(usize::MAX, 3).is_err());
+    }
+}

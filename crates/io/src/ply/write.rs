@@ -4,7 +4,7 @@ use std::borrow::Cow;
 use std::io::{BufWriter, Write};
 
 use luxel_geometry::unify::{corner_attributes_are_unified, unify_corner_attributes};
-use luxel_geometry::{Attribute, PolyMesh};
+use luxel_geometry::PolyMesh;
 use luxel_math::{Normal3, Point2, Point3, Rgb};
 
 use super::PlyWriteError;
@@ -57,13 +57,6 @@ fn quantise(c: f32) -> u8 {
     (c.clamp(0.0, 1.0) * 255.0).round() as u8
 }
 
-fn per_vertex<T>(a: &Attribute<T>) -> Option<&[T]> {
-    match a {
-        Attribute::PerVertex(v) => Some(v),
-        _ => None,
-    }
-}
-
 /// Writes `mesh` as a PLY file to `out`.
 ///
 /// Vertices get `x y z` as `float`, plus `nx ny nz`, `u v`, `red green blue` and `alpha` when
@@ -95,8 +88,8 @@ pub fn write_ply<W: Write>(
     let np = m.num_vertices();
     let fields = VertexFields {
         positions: m.positions(),
-        normals: per_vertex(m.normals()),
-        uvs: per_vertex(m.uvs()),
+        normals: m.normals().per_vertex(),
+        uvs: m.uvs().per_vertex(),
         colors: m.colors(),
         alphas: m.alphas(),
         uchar: options.color_type == PlyColorType::Uchar,
