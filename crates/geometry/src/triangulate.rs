@@ -19,7 +19,16 @@
 //! a polygon whose Newell normal is zero or not finite (a bowtie, all corners collinear, NaN
 //! coordinates) is fanned from its first corner, and when no ear is found in a full turn around
 //! the remaining polygon (self-intersection, rounding) the most convex corner is cut off.
-//! Cost: O(n²) per polygon in the worst case, O(n) for convex ones.
+//!
+//! # Cost
+//! Only reflex corners can block an ear, so they are kept in a uniform grid over the
+//! projected polygon and an ear test visits the cells its triangle's box covers: a convex
+//! polygon takes O(n) (it has no reflex corners), typical concave ones about O(n) as well.
+//! Self-overlapping input can make every ear search go around the whole polygon (a face that
+//! runs around the same square 10 000 times took seconds); the work is therefore capped at
+//! O(n log n) point-in-triangle tests per polygon, after which the rest of the polygon is
+//! fanned (no simple polygon comes near the cap; the triangles still number `n − 2` and
+//! cover the polygon's vector area).
 //!
 //! # Example
 //! ```
@@ -142,6 +151,83 @@ struct EarClipper {
     /// The remaining polygon as a doubly linked ring of corner indices.
     prev: Vec<usize>,
     next: Vec<usize>,
+    /// Corners not cut off yet.
+    alive: Vec<bool>,
+    /// The corners that are or were reflex, bucketed by a uniform grid over the polygon.
+    grid: ReflexGrid,
+    /// Point-in-triangle tests and corner scans done so far, against [`work_budget`].
+    work: usize,
+}
+
+/// A uniform grid over the projected polygon whose cells list the corners that were reflex at
+/// some point (once each). Only reflex corners can lie inside an ear of a simple polygon, so
+/// an ear test looks at the cells its triangle's box overlaps and re-checks each corner there.
+#[derive(Default)]
+struct ReflexGrid {
+    origin: [f64; 2],
+    inv_cell: [f64; 2],
+    side: usize,
+    cells: Vec<Vec<u32>>,
+    listed: Vec<bool>,
+}
+
+impl ReflexGrid {
+    fn reset(&mut self, xy: &[[f64; 2]]) {
+        let (mut lo, mut hi) = ([f64::INFINITY; 2], [f64::NEG_INFINITY; 2]);
+        for p in xy {
+            for d in 0..2 {
+                lo[d] = lo[d].min(p[d]);
+                hi[d] = hi[d].max(p[d]);
+            }
+        }
+        // About one corner per cell, at most 1024 x 1024 cells.
+        #[allow(
+            clippy::cast_possible_truncation,
+            clippy::cast_sign_loss,
+            clippy::cast_precision_loss
+        )]
+        let side = ((xy.len() as f64).sqrt().ceil() as usize).clamp(1, 1024);
+        self.side = side;
+        self.origin = lo;
+        for d in 0..2 {
+            let extent = hi[d] - lo[d];
+            #[allow(clippy::cast_precision_loss)]
+            let cells = side as f64;
+            self.inv_cell[d] = if extent > 0.0 { cells / extent } else { 0.0 };
+        }
+        self.cells.iter_mut().for_each(Vec::clear);
+        self.cells.resize_with(side * side, Vec::new);
+        self.listed.clear();
+        self.listed.resize(xy.len(), false);
+    }
+
+    /// The cell coordinate of `x` on axis `d`, clamped to the grid.
+    #[allow(clippy::cast_possible_truncation, clippy::cast_sign_loss)]
+    fn cell(&self, x: f64, d: usize) -> usize {
+        let c = ((x - self.origin[d]) * self.inv_cell[d]).floor();
+        if c > 0.0 {
+            (c as usize).min(self.side - 1)
+        } else {
+            0
+        }
+    }
+
+    fn insert(&mut self, corner: usize, p: [f64; 2]) {
+        if !self.listed[corner] {
+            self.listed[corner] = true;
+            let cell = self.cell(p[1], 1) * self.side + self.cell(p[0], 0);
+            self.cells[cell].push(idx(corner));
+        }
+    }
+}
+
+/// The most point-in-triangle tests and corner scans ear clipping spends on a polygon of `k`
+/// corners before it fans the rest: O(k log k), far above what simple polygons need (a convex
+/// one needs none, as it has no reflex corners) but a bound for self-overlapping input, where
+/// no ear may exist and every search would otherwise go around the whole polygon.
+fn work_budget(k: usize) -> usize {
+    let log = (usize::BITS - k.leading_zeros()) as usize;
+    32 * k * log + (1 << 16)
 }
 
 /// Twice the signed area of the 2D triangle `(a, b, c)`: positive when counter-clockwise.
@@ -187,6 +273,16 @@ impl EarClipper {
         self.prev.extend((0..k).map(|i| (i + k - 1) % k));
         self.next.clear();
         self.next.extend((0..k).map(|i| (i + 1) % k));
+        self.alive.clear();
+        self.alive.resize(k, true);
+        self.grid.reset(&self.xy);
+        for b in 0..k {
+            if self.turn(b) <= 0.0 {
+                self.grid.insert(b, self.xy[b]);
+            }
+        }
+        self.work = 0;
+        let budget = work_budget(k);
 
         // Starting at corner 1 and moving on to the next corner after each cut gives the fan
         // from corner 0 for a convex polygon.
@@ -194,6 +290,15 @@ impl EarClipper {
         let mut cur = 1;
         let mut misses = 0;
         while remaining > 3 {
+            if self.work > budget {
+                // Self-overlapping input (no simple polygon needs this much): fan the rest
+                // from the current corner, so the result still has n - 2 triangles.
+                while remaining > 3 {
+                    self.cut(self.next[cur], out);
+                    remaining -= 1;
+                }
+                break;
+            }
             if self.is_ear(cur) {
                 cur = self.cut(cur, out);
                 remaining -= 1;
@@ -205,6 +310,7 @@ impl EarClipper {
                     // No ear in a full turn: not a simple polygon (or rounding). Cut the most
                     // convex corner so the result still has n - 2 triangles.
                     let best = self.most_convex(cur);
+                    self.work += remaining;
                     cur = self.cut(best, out);
                     remaining -= 1;
                     misses = 0;
@@ -214,12 +320,19 @@ impl EarClipper {
         out.push([self.prev[cur], cur, self.next[cur]]);
     }
 
-    /// Cuts off corner `b`, emitting its triangle; returns the corner after it.
+    /// Cuts off corner `b`, emitting its triangle; returns the corner after it. Its two
+    /// neighbours' turns change: a neighbour that becomes reflex joins the grid.
     fn cut(&mut self, b: usize, out: &mut Vec<[usize; 3]>) -> usize {
         let (a, c) = (self.prev[b], self.next[b]);
         out.push([a, b, c]);
         self.next[a] = c;
         self.prev[c] = a;
+        self.alive[b] = false;
+        for corner in [a, c] {
+            if self.turn(corner) <= 0.0 {
+                self.grid.insert(corner, self.xy[corner]);
+            }
+        }
         c
     }
 
@@ -227,29 +340,52 @@ impl EarClipper {
         orient(self.xy[self.prev[b]], self.xy[b], self.xy[self.next[b]])
     }
 
-    fn is_ear(&self, b: usize) -> bool {
+    /// Whether corner `b` is an ear: strictly convex, and no other reflex corner of the
+    /// remaining polygon lies in its triangle (on the edges counts as inside; a corner at the
+    /// same position as one of the triangle's does not).
+    fn is_ear(&mut self, b: usize) -> bool {
         let (ia, ic) = (self.prev[b], self.next[b]);
         let (a, pb, c) = (self.xy[ia], self.xy[b], self.xy[ic]);
         if orient(a, pb, c) <= 0.0 {
             return false;
         }
-        // Only non-convex corners can lie inside an ear of a simple polygon.
-        let mut p = self.next[ic];
-        while p != ia {
-            let q = self.xy[p];
-            if q != a
-                && q != pb
-                && q != c
-                && self.turn(p) <= 0.0
-                && orient(a, pb, q) >= 0.0
-                && orient(pb, c, q) >= 0.0
-                && orient(c, a, q) >= 0.0
-            {
-                return false;
+        let g = &self.grid;
+        let (x0, x1) = (
+            g.cell(a[0].min(pb[0]).min(c[0]), 0),
+            g.cell(a[0].max(pb[0]).max(c[0]), 0),
+        );
+        let (y0, y1) = (
+            g.cell(a[1].min(pb[1]).min(c[1]), 1),
+            g.cell(a[1].max(pb[1]).max(c[1]), 1),
+        );
+        let mut work = 0;
+        let mut blocked = false;
+        'cells: for cy in y0..=y1 {
+            for cx in x0..=x1 {
+                let cell = &g.cells[cy * g.side + cx];
+                work += 1 + cell.len();
+                for &p in cell {
+                    let p = p as usize;
+                    if !self.alive[p] || p == ia || p == b || p == ic {
+                        continue;
+                    }
+                    let q = self.xy[p];
+                    if q != a
+                        && q != pb
+                        && q != c
+                        && orient(a, pb, q) >= 0.0
+                        && orient(pb, c, q) >= 0.0
+                        && orient(c, a, q) >= 0.0
+                        && self.turn(p) <= 0.0
+                    {
+                        blocked = true;
+                        break 'cells;
+                    }
+                }
             }
-            p = self.next[p];
         }
-        true
+        self.work += work;
+        !blocked
     }
 
     /// The remaining corner with the largest turn, starting the search at `start`.
@@ -488,6 +624,80 @@ mod tests {
             .sum();
         assert!((area - (1.0 + 3.0 + 0.5)).abs() < 1e-9);
         assert!((crate::measure::surface_area(&m) - area).abs() < 1e-9);
+    }
+
+    /// A tiny file with one face running 10 000 times around the same square took seconds
+    /// (every ear search went around the whole face). The work is now bounded; the result
+    /// still has n - 2 triangles with the polygon's vector area.
+    #[test]
+    fn face_circling_a_square_many_times_is_bounded() {
+        let square = [[0.0, 0.0], [1.0, 0.0], [1.0, 1.0], [0.0, 1.0]];
+        let xy: Vec<[f64; 2]> = (0..40_000).map(|i| square[i % 4]).collect();
+        let points = planar(&xy);
+        let tris = triangulate_polygon(&points);
+        assert_eq!(tris.len(), points.len() - 2);
+        let total: Vector3d = tris
+            .iter()
+            .map(|t| polygon_vector_area(&[points[t[0]], points[t[1]], points[t[2]]]))
+            .fold(Vector3d::ZERO, |s, a| s + a);
+        let expected = polygon_vector_area(&points);
+        assert!(
+            (total - expected).length() < 1e-6 * expected.length(),
+            "{total:?} vs {expected:?}"
+        );
+        let mut used = vec![0usize; points.len()];
+        for t in &tris {
+            for &c in t {
+                used[c] += 1;
+            }
+        }
+        assert!(
+            used.iter().all(|&u| u > 0),
+            "every corner is in some triangle"
+        );
+    }
+
+    /// A comb (many reflex corners) and a large convex polygon triangulate correctly with the
+    /// reflex grid.
+    #[test]
+    fn large_comb_and_convex_polygons() {
+        let mut comb = Vec::new();
+        for i in 0..3000 {
+            let x = f64::from(i) * 2.0;
+            comb.push([x, 0.0]);
+            comb.push([x + 1.0, 10.0]);
+        }
+        comb.push([6000.0, -5.0]);
+        comb.push([0.0, -5.0]);
+        let comb = planar(&comb);
+        check(&comb, &triangulate_polygon(&comb));
+        // A thick spiral strip of 10 turns: long, winding, half its corners reflex.
+        let turns = 10.0;
+        let steps = 2000;
+        let point = |t: f64, r: f64| [r * t.cos(), r * t.sin()];
+        let mut spiral: Vec<[f64; 2]> = (0..=steps)
+            .map(|i| {
+                let t = f64::from(i) / f64::from(steps) * turns * core::f64::consts::TAU;
+                point(t, 1.0 + t)
+            })
+            .collect();
+        spiral.extend((0..=steps).rev().map(|i| {
+            let t = f64::from(i) / f64::from(steps) * turns * core::f64::consts::TAU;
+            point(t, 1.0 + t + 3.0)
+        }));
+        let spiral = planar(&spiral);
+        check(&spiral, &triangulate_polygon(&spiral));
+        let circle: Vec<[f64; 2]> = (0..2000)
+            .map(|i| {
+                let a = f64::from(i) / 2000.0 * core::f64::consts::TAU;
+                [a.cos(), a.sin()]
+            })
+            .collect();
+        let circle = planar(&circle);
+        let tris = triangulate_polygon(&circle);
+        check(&circle, &tris);
+        // Convex: the fan from corner 0.
+        assert!(tris.iter().all(|t| t[0] == 0));
     }
 
     proptest! {
