@@ -115,19 +115,7 @@ fn run(data: &[u8]) -> Result<()> {
     }
     let m = valid_mesh(&mut u)?;
     let r = analyze(&m);
-    let t = luxel_testkit::reference::topology(&m);
-    assert_eq!(r.num_edges, t.num_edges);
-    assert_eq!(r.boundary_edges, t.boundary_edges);
-    assert_eq!(r.non_manifold_edges, t.non_manifold_edges);
-    assert_eq!(r.inconsistently_oriented_edges, t.inconsistent_edges);
-    assert_eq!(r.non_manifold_vertices, t.non_manifold_vertices);
-    assert_eq!(r.repeated_vertex_faces, t.repeated_vertex_faces);
-    assert_eq!(r.num_components, t.num_components);
-    assert_eq!(r.euler_characteristic, t.euler_characteristic);
-    if let Some(loops) = t.boundary_loops {
-        assert_eq!(r.boundary_loops.len(), loops);
-        assert_eq!(r.genus, t.genus);
-    }
+    luxel_testkit::reference::check_report(&m, &r).unwrap();
     // Finite f32 coordinates give finite f64 areas and volumes (products stay below 1e80).
     assert!(r.area.is_finite() && r.signed_volume.is_finite());
     match HalfEdgeMesh::from_poly(&m) {

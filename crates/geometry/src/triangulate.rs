@@ -446,18 +446,22 @@ mod tests {
         );
     }
 
-    /// Even-odd point-in-polygon test in the polygon's plane.
+    /// Even-odd point-in-polygon test in the polygon's plane, projected along the normal's
+    /// largest axis (another projection than the clipper's, so the check is independent).
     fn inside(points: &[Point3d], n: Vector3d, p: Point3d) -> bool {
-        let helper = if n.x.abs() < 0.6 {
-            Vector3d::X
-        } else {
-            Vector3d::Y
-        };
-        let u = helper.cross(n).normalize();
-        let v = n.cross(u);
+        let (ax, ay, az) = (n.x.abs(), n.y.abs(), n.z.abs());
         let xy: Vec<[f64; 2]> = points
             .iter()
-            .map(|&q| [(q - p).dot(u), (q - p).dot(v)])
+            .map(|&q| {
+                let d = q - p;
+                if ax >= ay && ax >= az {
+                    [d.y, d.z]
+                } else if ay >= az {
+                    [d.z, d.x]
+                } else {
+                    [d.x, d.y]
+                }
+            })
             .collect();
         let mut crossings = 0;
         for i in 0..xy.len() {

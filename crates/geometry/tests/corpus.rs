@@ -204,27 +204,8 @@ fn corpus_mesh(file: &str) -> Option<PolyMesh> {
 /// The counts of `analyze` against the brute-force reference of `luxel-testkit`, which shares
 /// no code with the library (ordered maps and breadth-first searches, no edge table).
 fn assert_matches_reference(file: &str, m: &PolyMesh, r: &MeshReport) {
-    let t = reference::topology(m);
-    assert_eq!(
-        r.num_referenced_vertices, t.num_referenced_vertices,
-        "{file}"
-    );
-    assert_eq!(r.num_edges, t.num_edges, "{file}");
-    assert_eq!(r.boundary_edges, t.boundary_edges, "{file}");
-    assert_eq!(r.non_manifold_edges, t.non_manifold_edges, "{file}");
-    assert_eq!(
-        r.inconsistently_oriented_edges, t.inconsistent_edges,
-        "{file}"
-    );
-    assert_eq!(r.non_manifold_vertices, t.non_manifold_vertices, "{file}");
-    assert_eq!(r.repeated_vertex_faces, t.repeated_vertex_faces, "{file}");
-    assert_eq!(r.num_components, t.num_components, "{file}");
-    assert_eq!(r.euler_characteristic, t.euler_characteristic, "{file}");
-    if let Some(loops) = t.boundary_loops {
-        assert_eq!(r.boundary_loops.len(), loops, "{file}");
-    }
-    if t.genus.is_some() {
-        assert_eq!(r.genus, t.genus, "{file}");
+    if let Err(e) = reference::check_report(m, r) {
+        panic!("{file}: {e}");
     }
 }
 

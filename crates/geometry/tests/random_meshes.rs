@@ -3,7 +3,7 @@
 
 use luxel_geometry::halfedge::HalfEdgeMesh;
 use luxel_geometry::normals::{vertex_normals, NormalWeighting};
-use luxel_geometry::topology::{analyze, duplicate_faces, MeshReport};
+use luxel_geometry::topology::{analyze, duplicate_faces};
 use luxel_geometry::triangulate::triangulate;
 use luxel_geometry::weld::weld;
 use luxel_geometry::{PolyMesh, PolyMeshParts, TriMesh};
@@ -50,27 +50,10 @@ fn holey_torus(n: u32, m: u32, keep: &[bool], split: &[bool]) -> PolyMesh {
     PolyMesh::from_parts(mesh).unwrap()
 }
 
-/// `analyze` against the brute-force reference, which shares no code with it.
-fn assert_matches_reference(m: &PolyMesh, r: &MeshReport) {
-    let t = reference::topology(m);
-    assert_eq!(r.num_edges, t.num_edges);
-    assert_eq!(r.boundary_edges, t.boundary_edges);
-    assert_eq!(r.non_manifold_edges, t.non_manifold_edges);
-    assert_eq!(r.inconsistently_oriented_edges, t.inconsistent_edges);
-    assert_eq!(r.non_manifold_vertices, t.non_manifold_vertices);
-    assert_eq!(r.repeated_vertex_faces, t.repeated_vertex_faces);
-    assert_eq!(r.num_components, t.num_components);
-    assert_eq!(r.euler_characteristic, t.euler_characteristic);
-    if let Some(loops) = t.boundary_loops {
-        assert_eq!(r.boundary_loops.len(), loops);
-        assert_eq!(r.genus, t.genus);
-    }
-}
-
 fn check_everything_runs(m: &PolyMesh) {
     let r = analyze(m);
     assert_eq!(r.num_faces, m.num_faces());
-    assert_matches_reference(m, &r);
+    reference::check_report(m, &r).unwrap();
     let t = triangulate(m).unwrap();
     assert_eq!(t.num_faces(), m.num_corners() - 2 * m.num_faces());
     let tri = TriMesh::from_poly(m).unwrap();

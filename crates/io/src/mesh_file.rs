@@ -14,6 +14,8 @@
 //! - It is read up to [`MeshReadOptions::max_material_library_bytes`] (16 MiB by default); a
 //!   larger one is skipped with a warning.
 //! - Its warnings are capped at [`crate::mtl::MAX_WARNINGS`] per file, then counted.
+//! - Each distinct library is read once, and at most [`MAX_MATERIAL_LIBRARIES`] of them per
+//!   OBJ file, so that a small file cannot make luxel read a large library again and again.
 //!
 //! The named mesh file itself may be a regular file or a FIFO (`<(cat a.obj)`); a device or a
 //! socket is refused with an error (standard input is read with `-` in the CLI).
@@ -26,6 +28,10 @@ use crate::ply::{read_ply, write_ply, PlyError, PlyWriteOptions};
 use luxel_geometry::PolyMesh;
 use std::io::{self, Read};
 use std::path::{Component, Path, PathBuf};
+
+/// The most distinct material libraries read for one OBJ file; the rest are named in one
+/// warning.
+pub const MAX_MATERIAL_LIBRARIES: usize = 64;
 
 /// A mesh file format.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
@@ -230,13 +236,30 @@ pub fn read_mesh_with(path: &Path, options: &MeshReadOptions) -> Result<MeshFile
     let mut file = parse_mesh(&bytes, format, path)?;
     drop(bytes);
     if format == MeshFormat::Obj {
-        let libs = file.mesh.material_libs().to_vec();
         let folder = match path.parent() {
             Some(p) if !p.as_os_str().is_empty() => p,
             _ => Path::new("."),
         };
-        for lib in &libs {
+        // Each distinct library once, and at most MAX_MATERIAL_LIBRARIES of them: a small
+        // file naming one large library a million times must not read it a million times.
+        let mut seen = std::collections::HashSet::new();
+        let libs: Vec<String> = file
+            .mesh
+            .material_libs()
+            .iter()
+            .filter(|l| seen.insert(l.as_str()))
+            .cloned()
+            .collect();
+        for lib in libs.iter().take(MAX_MATERIAL_LIBRARIES) {
             load_material_library(folder, path, lib, options, &mut file);
+        }
+        if libs.len() > MAX_MATERIAL_LIBRARIES {
+            file.warnings.push(format!(
+                "{}: {} more material libraries not read (at most {MAX_MATERIAL_LIBRARIES} per \
+                 file)",
+                path.display(),
+                libs.len() - MAX_MATERIAL_LIBRARIES
+            ));
         }
     }
     Ok(file)
@@ -704,6 +727,37 @@ mod tests {
             .last()
             .unwrap()
             .ends_with("150 more warnings not shown"));
+    }
+
+    /// A small OBJ naming one library many times (or very many libraries) reads each once and
+    /// at most MAX_MATERIAL_LIBRARIES in all.
+    #[test]
+    fn material_libraries_are_read_once_and_capped() {
+        let d = tempfile::tempdir().unwrap();
+        let obj = d.path().join("m.obj");
+        let many: String = (0..100).map(|i| format!(" lib{i}.mtl")).collect();
+        std::fs::write(
+            &obj,
+            triangle_obj(&format!(
+                "mtllib good.mtl good.mtl\nmtllib good.mtl{many}\n"
+            )),
+        )
+        .unwrap();
+        std::fs::write(d.path().join("good.mtl"), "newmtl g\n").unwrap();
+        let f = read_mesh(&obj).unwrap();
+        assert_eq!(f.materials.len(), 1, "read once");
+        // good.mtl and 63 missing libraries are tried, then one warning for the other 37.
+        assert_eq!(
+            f.warnings.len(),
+            MAX_MATERIAL_LIBRARIES - 1 + 1,
+            "{:#?}",
+            f.warnings
+        );
+        assert!(f
+            .warnings
+            .last()
+            .unwrap()
+            .ends_with("37 more material libraries not read (at most 64 per file)"));
     }
 
     #[test]

@@ -8,6 +8,7 @@
 
 use std::collections::{BTreeMap, BTreeSet, VecDeque};
 
+use luxel_geometry::topology::MeshReport;
 use luxel_geometry::PolyMesh;
 
 /// A directed face side: from, to, face, position of `from` in the face.
@@ -238,4 +239,40 @@ pub fn topology(mesh: &PolyMesh) -> Topology {
         boundary_loops,
         genus,
     }
+}
+
+/// Compares a [`MeshReport`] of `mesh` with the brute-force [`topology`]: every count and list
+/// the reference computes, and the genus and loop count where the boundary is a union of
+/// cycles.
+///
+/// # Errors
+/// The first field that differs, with both values.
+pub fn check_report(mesh: &PolyMesh, r: &MeshReport) -> Result<(), String> {
+    let t = topology(mesh);
+    macro_rules! same {
+        ($got:expr, $want:expr) => {
+            if $got != $want {
+                return Err(format!(
+                    "{}: analyze gives {:?}, the reference {:?}",
+                    stringify!($got),
+                    $got,
+                    $want
+                ));
+            }
+        };
+    }
+    same!(r.num_referenced_vertices, t.num_referenced_vertices);
+    same!(r.num_edges, t.num_edges);
+    same!(r.boundary_edges, t.boundary_edges);
+    same!(r.non_manifold_edges, t.non_manifold_edges);
+    same!(r.inconsistently_oriented_edges, t.inconsistent_edges);
+    same!(r.non_manifold_vertices, t.non_manifold_vertices);
+    same!(r.repeated_vertex_faces, t.repeated_vertex_faces);
+    same!(r.num_components, t.num_components);
+    same!(r.euler_characteristic, t.euler_characteristic);
+    if let Some(loops) = t.boundary_loops {
+        same!(r.boundary_loops.len(), loops);
+        same!(r.genus, t.genus);
+    }
+    Ok(())
 }
