@@ -43,7 +43,7 @@
 //! Every query takes O(n log n) time in the number of corners n, whatever the input (one huge
 //! polygon, a face that repeats a vertex thousands of times, a vertex on thousands of boundary
 //! edges), and linear memory. Edges are found by bucketing each face side under its smaller
-//! vertex index (a counting sort) and sorting each bucket ([`crate::connectivity`]); fans and
+//! vertex index (a counting sort) and sorting each bucket (the crate's `connectivity` module); fans and
 //! components use union-find. Boundary loops are chained through per-fan lists, so a vertex
 //! with many boundary sides costs no more than its sides. Duplicate faces bring each face to
 //! its canonical reading once, in time linear in its size (the least rotation of the cycle
@@ -398,7 +398,7 @@ pub fn degenerate_faces_with_tolerance(mesh: &PolyMesh, tolerance: f64) -> Vec<u
 /// (so `[0, 1, 2]`, `[1, 2, 0]` and `[2, 1, 0]` are copies of each other, while `[0, 1, 2, 3]`
 /// and `[0, 2, 1, 3]` are not). The first copy is not listed. Ascending.
 ///
-/// Each face is brought to its canonical reading once, in linear time ([`canonical_reading`]),
+/// Each face is brought to its canonical reading once, in linear time (least rotation),
 /// so the whole query is O(n log n) in the corners, however often a face repeats a vertex.
 #[must_use]
 pub fn duplicate_faces(mesh: &PolyMesh) -> Vec<u32> {

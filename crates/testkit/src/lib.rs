@@ -12,7 +12,7 @@
 //! - [`alloc`]: [`CountingAllocator`], a global allocator that counts live and peak heap
 //!   bytes, for tests that bound memory.
 //! - [`halfedge`]: [`check_half_edge_mesh`], the one checker of the half-edge invariants.
-//! - [`reference`]: brute-force topology ([`reference::topology`]) sharing no code with
+//! - [`reference`](mod@reference): brute-force topology ([`reference::topology`]) sharing no code with
 //!   `luxel_geometry::topology`, to test it against.
 //!
 //! The statistical helpers speak in `f64` and `[f64; 3]` (so that `luxel-math`'s own unit

@@ -2,7 +2,7 @@
 //!
 //! # Reading
 //! [`read_ply`] reads PLY 1.0 in all three encodings (`ascii`, `binary_little_endian`,
-//! `binary_big_endian`) into a [`PolyMesh`].
+//! `binary_big_endian`) into a [`PolyMesh`](luxel_geometry::PolyMesh).
 //!
 //! * **Header**: `ply`, `format`, `comment`, `obj_info`, `element NAME COUNT`,
 //!   `property TYPE NAME`, `property list COUNT_TYPE ITEM_TYPE NAME` and `end_header`; lines may

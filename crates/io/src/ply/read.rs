@@ -680,7 +680,7 @@ pub(super) fn read_body<S: Source>(src: &mut S, header: &Header) -> Result<PolyM
 }
 
 /// Reads a PLY file (ASCII, binary little-endian or binary big-endian, version 1.0) from its
-/// bytes. See the [module documentation](self) for what is read and what is skipped.
+/// bytes. See the [module documentation](crate::ply) for what is read and what is skipped.
 ///
 /// Normals and uvs come back per vertex; colours are in `[0, 1]` for integer colour types.
 ///
