@@ -207,8 +207,8 @@ fn main() -> ExitCode {
         }
     };
     let result = run(&cli);
-    if STDOUT_CLOSED.load(Ordering::SeqCst) {
-        // The reader has all it wanted (`| head`): not an error.
+    if STDOUT_CLOSED.load(Ordering::SeqCst) || result.as_ref().is_err_and(is_broken_pipe) {
+        // The reader has all it wanted (`| head`, also through `/dev/stdout`): not an error.
         return ExitCode::SUCCESS;
     }
     match result {
@@ -222,6 +222,15 @@ fn main() -> ExitCode {
             }
         }
     }
+}
+
+/// A closed pipe anywhere in the error's chain (an output path such as `/dev/stdout` or a FIFO
+/// whose reader went away).
+fn is_broken_pipe(e: &anyhow::Error) -> bool {
+    e.chain().any(|c| {
+        c.downcast_ref::<io::Error>()
+            .is_some_and(|io| io.kind() == io::ErrorKind::BrokenPipe)
+    })
 }
 
 fn run(cli: &Cli) -> anyhow::Result<()> {

@@ -468,6 +468,9 @@ fn closed_pipe_exits_quietly_for_every_command() {
         ],
         &["--help"],
         &["mesh", "info", "--help"],
+        // An output path that leads to the pipe, written by the atomic writer.
+        #[cfg(target_os = "linux")]
+        &["mesh", "convert", p, "/dev/stdout", "--to", "obj"],
     ] {
         assert_closed_pipe_is_quiet(args);
     }

@@ -102,6 +102,13 @@ where
         path: path.to_path_buf(),
         source,
     };
+    // What the path leads to as the kernel sees it. This also covers /proc's "magic" links,
+    // such as /dev/stdout -> /proc/self/fd/1 -> "pipe:[1234]", whose text is no path.
+    if let Ok(meta) = fs::metadata(path) {
+        if !meta.is_dir() && !meta.is_file() {
+            return write_in_place(path, fill);
+        }
+    }
     let (target, existing) = resolve_symlinks(path)?;
     if let Some(meta) = &existing {
         if meta.is_dir() {
@@ -110,17 +117,7 @@ where
             });
         }
         if !meta.is_file() {
-            // A device or FIFO: a rename would replace it by a regular file (as root, even
-            // /dev/null), so write to it in place. There is nothing to sync.
-            let file = OpenOptions::new()
-                .write(true)
-                .truncate(true)
-                .open(&target)
-                .map_err(io_err)?;
-            let mut w = BufWriter::with_capacity(1 << 16, file);
-            fill(&mut w).map_err(io_err)?;
-            w.flush().map_err(io_err)?;
-            return Ok(());
+            return write_in_place(&target, fill);
         }
         // Refuse what the user may not write, although the folder would let the rename
         // replace it. Opening without truncating changes nothing.
@@ -162,6 +159,26 @@ where
     }
     tmp.persist(&target).map_err(|e| io_err(e.error))?;
     Ok(())
+}
+
+/// Writes to a device, FIFO or pipe directly: a rename would replace it by a regular file (as
+/// root, even /dev/null). There is nothing to sync and no atomicity.
+fn write_in_place<F>(path: &Path, fill: F) -> Result<(), WriteError>
+where
+    F: FnOnce(&mut dyn Write) -> io::Result<()>,
+{
+    let io_err = |source| WriteError::Io {
+        path: path.to_path_buf(),
+        source,
+    };
+    let file = OpenOptions::new()
+        .write(true)
+        .truncate(true)
+        .open(path)
+        .map_err(io_err)?;
+    let mut w = BufWriter::with_capacity(1 << 16, file);
+    fill(&mut w).map_err(io_err)?;
+    w.flush().map_err(io_err)
 }
 
 /// Follows `path` through symbolic links: returns the final target and its metadata (`None`
@@ -253,6 +270,36 @@ mod tests {
         let uid = std::fs::metadata(&p).unwrap().uid();
         std::fs::remove_file(&p).unwrap();
         uid == 0
+    }
+
+    /// `/dev/stdout` on a pipe is a link to /proc/self/fd/1, whose text ("pipe:[1234]") is no
+    /// path: it is written in place, through the kernel's resolution.
+    #[cfg(target_os = "linux")]
+    #[test]
+    fn dev_stdout_on_a_pipe_is_written_in_place() {
+        let d = tempfile::tempdir().unwrap();
+        let fifo = d.path().join("pipe");
+        if !std::process::Command::new("mkfifo")
+            .arg(&fifo)
+            .status()
+            .is_ok_and(|s| s.success())
+        {
+            return;
+        }
+        let reader = {
+            let fifo = fifo.clone();
+            std::thread::spawn(move || std::fs::read(fifo).unwrap())
+        };
+        // A link whose text names no file, as /proc's magic links do, pointing through the
+        // kernel's view to the FIFO: the FIFO is named by the link's metadata.
+        let link = d.path().join("out");
+        symlink(&fifo, &link).unwrap();
+        write_atomic(&link, |w| w.write_all(b"through")).unwrap();
+        assert_eq!(reader.join().unwrap(), b"through");
+        assert!(std::fs::symlink_metadata(&link)
+            .unwrap()
+            .file_type()
+            .is_symlink());
     }
 
     #[test]
