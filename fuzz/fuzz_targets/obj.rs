@@ -26,7 +26,20 @@ fuzz_target!(|data: &[u8]| {
             m.positions().iter().flat_map(|p| [p.x, p.y, p.z]).map(f32::to_bits).collect::<Vec<_>>()
         };
         assert_eq!(bits(&back.mesh), bits(&d.mesh));
-        assert_eq!(back.mesh, d.mesh);
+        // Less what OBJ cannot hold (`unsupported_by` names it): weights beside colours, and
+        // alphas without colours.
+        let mut expected = d.mesh.clone().into_parts();
+        if expected.colors.is_some() {
+            expected.weights = None;
+        } else {
+            expected.alphas = None;
+        }
+        let expected = luxel_geometry::PolyMesh::from_parts(expected).unwrap();
+        assert_eq!(
+            luxel_io::unsupported_by(&d.mesh, luxel_io::MeshFormat::Obj).is_empty(),
+            expected == d.mesh
+        );
+        assert_eq!(back.mesh, expected);
         let mut ply = Vec::new();
         write_ply(&d.mesh, &mut ply, &PlyWriteOptions::default()).unwrap();
         let back = read_ply(&ply).expect("written PLY reads back");

@@ -390,7 +390,8 @@ fn corpus_specific_topology() {
         assert_eq!(r.boundary_loops.len(), 5);
         assert_eq!(r.genus, Some(0));
         assert!(r.is_manifold && r.is_oriented && !r.is_closed);
-        assert_eq!(r.unreferenced_vertices.len(), 1_113);
+        // SOURCES.md: 35,947 vertices in the file, 34,834 referenced.
+        assert_eq!(r.unreferenced_vertices.len(), 35_947 - 34_834);
     }
     if let Some(m) = corpus_mesh("ogre.obj") {
         let r = analyze(&m);
@@ -409,6 +410,7 @@ fn corpus_specific_topology() {
         // SOURCES.md: "flat open disk (z = 0): small mesh with one boundary loop".
         let r = analyze(&m);
         assert_eq!(r.boundary_loops.len(), 1);
+        // One loop through all of SOURCES.md's 119 boundary edges.
         assert_eq!(r.boundary_loops[0].len(), 119);
         assert_eq!(r.genus, Some(0));
         let n = vertex_normals(&m, NormalWeighting::Angle);
@@ -420,7 +422,8 @@ fn corpus_specific_topology() {
         // 18 separate quads: 18 loops of 4 corners each.
         let r = analyze(&m);
         assert_eq!(sorted_lengths(&r.boundary_loops), vec![4; 18]);
-        assert_eq!(r.unreferenced_vertices.len(), 4);
+        // SOURCES.md: 76 vertices in the file, 72 referenced.
+        assert_eq!(r.unreferenced_vertices.len(), 76 - 72);
     }
 }
 
