@@ -108,8 +108,12 @@ fn run(data: &[u8]) -> Result<()> {
         if let Ok(m) = PolyMesh::from_parts(raw_parts(&mut u)?) {
             let _ = analyze(&m);
             let mut obj = Vec::new();
-            write_obj(&m, &mut obj).unwrap();
-            assert_eq!(read_obj(&obj).expect("written OBJ reads back").mesh.num_faces(), m.num_faces());
+            if m.num_vertices() > 0 {
+                write_obj(&m, &mut obj).unwrap();
+                assert_eq!(read_obj(&obj).expect("written OBJ reads back").mesh.num_faces(), m.num_faces());
+            } else {
+                assert!(write_obj(&m, &mut obj).is_err() && obj.is_empty());
+            }
         }
         return Ok(());
     }

@@ -17,6 +17,11 @@ fuzz_target!(|data: &[u8]| {
             assert_eq!(back, mesh);
         }
         let mut obj = Vec::new();
+        if mesh.num_vertices() == 0 {
+            // An OBJ without geometry would not read back: it is refused, and nothing written.
+            assert!(write_obj(&mesh, &mut obj).is_err() && obj.is_empty());
+            return;
+        }
         write_obj(&mesh, &mut obj).expect("a mesh read from PLY writes as OBJ");
         let back = read_obj(&obj).expect("written OBJ reads back");
         assert_eq!(back.mesh.positions(), mesh.positions());

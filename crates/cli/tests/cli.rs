@@ -836,3 +836,34 @@ fn convert_refuses_names_obj_cannot_hold() {
     assert!(o.status.success(), "{}", stderr(&o));
     assert!(stdout(&o).contains("\ng ok name\n"));
 }
+
+/// An empty PLY (no vertices) converted to OBJ gave a file that no OBJ reader accepts; it is
+/// refused instead, and nothing is written.
+#[test]
+fn empty_mesh_is_not_written_as_obj() {
+    let d = tempfile::tempdir().unwrap();
+    let ply = d.path().join("empty.ply");
+    std::fs::write(
+        &ply,
+        "ply\nformat ascii 1.0\nelement vertex 0\nproperty float x\nproperty float y\n\
+         property float z\nend_header\n",
+    )
+    .unwrap();
+    let obj = d.path().join("empty.obj");
+    let o = run(&[
+        "mesh",
+        "convert",
+        ply.to_str().unwrap(),
+        obj.to_str().unwrap(),
+    ]);
+    assert_eq!(o.status.code(), Some(1));
+    assert_eq!(
+        stderr(&o),
+        format!(
+            "error: {}: the mesh is empty (no vertices): an OBJ file without geometry would \
+             not read back\n",
+            obj.display()
+        )
+    );
+    assert_eq!(files_in(d.path()), vec!["empty.ply"]);
+}

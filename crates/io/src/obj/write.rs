@@ -10,6 +10,10 @@ pub enum ObjWriteError {
     /// The output could not be written.
     #[error("{0}")]
     Io(#[from] io::Error),
+    /// The mesh has no vertices (and so no faces): an OBJ file without geometry is refused by
+    /// readers, luxel's included, so none is written.
+    #[error("the mesh is empty (no vertices): an OBJ file without geometry would not read back")]
+    Empty,
     /// A name would not read back as written (it would break the line structure of the file
     /// or be changed by the reader). Nothing was written.
     #[error("{what} {index} ({name:?}) cannot be written to OBJ: {reason}")]
@@ -36,11 +40,16 @@ impl From<ObjWriteError> for io::Error {
     }
 }
 
-/// Checks that every name of `mesh` reads back unchanged from an OBJ file.
+/// Checks that `mesh` can be written as an OBJ file that reads back: it has vertices, and
+/// every name reads back unchanged.
 ///
 /// # Errors
-/// [`ObjWriteError::Name`] for the first name that would not.
+/// [`ObjWriteError::Empty`], or [`ObjWriteError::Name`] for the first name that would not
+/// read back.
 pub fn check_obj_names(mesh: &PolyMesh) -> Result<(), ObjWriteError> {
+    if mesh.num_vertices() == 0 {
+        return Err(ObjWriteError::Empty);
+    }
     let what = |kw: &str| match kw {
         "o" => "object",
         "g" => "group",
@@ -109,8 +118,9 @@ fn check_name(
 /// names what a format drops).
 ///
 /// # Errors
-/// [`ObjWriteError::Name`] before anything is written when a name would not read back
-/// ([`check_obj_names`]); [`ObjWriteError::Io`] when writing fails.
+/// Before anything is written: [`ObjWriteError::Empty`] for a mesh without vertices, and
+/// [`ObjWriteError::Name`] when a name would not read back ([`check_obj_names`]);
+/// [`ObjWriteError::Io`] when writing fails.
 pub fn write_obj<W: Write>(mesh: &PolyMesh, out: W) -> Result<(), ObjWriteError> {
     check_obj_names(mesh)?;
     let mut w = io::BufWriter::with_capacity(1 << 16, out);
@@ -276,6 +286,21 @@ mod tests {
         let mut out = Vec::new();
         write_obj(&named("two words", "m.mtl"), &mut out).unwrap();
         assert!(String::from_utf8(out).unwrap().contains("\ng two words\n"));
+    }
+
+    /// An empty PLY converted to OBJ gave a file with no geometry, which the OBJ reader
+    /// refuses: an empty mesh is not written as OBJ.
+    #[test]
+    fn empty_mesh_is_not_written() {
+        let mut out = Vec::new();
+        let e = write_obj(&PolyMesh::new(), &mut out).unwrap_err();
+        assert!(matches!(e, ObjWriteError::Empty));
+        assert!(out.is_empty());
+        assert!(crate::obj::read_obj(b"# written by luxel\n").is_err());
+        // Vertices alone read back.
+        let points = PolyMesh::from_polygons(vec![Point3::ZERO], &[] as &[[u32; 3]]).unwrap();
+        write_obj(&points, &mut out).unwrap();
+        assert_eq!(crate::obj::read_obj(&out).unwrap().mesh, points);
     }
 
     #[test]
