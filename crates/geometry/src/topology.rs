@@ -70,7 +70,7 @@
 //! assert_eq!(report.area, 1.0);
 //! ```
 
-use rayon::iter::{IndexedParallelIterator, IntoParallelIterator, ParallelIterator};
+use rayon::iter::{IntoParallelIterator, ParallelIterator};
 use rayon::slice::ParallelSliceMut;
 
 use crate::connectivity::{entry_corner, EdgeTable, UnionFind, Wedges};
@@ -398,36 +398,33 @@ pub fn degenerate_faces_with_tolerance(mesh: &PolyMesh, tolerance: f64) -> Vec<u
 /// (so `[0, 1, 2]`, `[1, 2, 0]` and `[2, 1, 0]` are copies of each other, while `[0, 1, 2, 3]`
 /// and `[0, 2, 1, 3]` are not). The first copy is not listed. Ascending.
 ///
-/// Each face is brought to its canonical reading once, in linear time (least rotation),
-/// so the whole query is O(n log n) in the corners, however often a face repeats a vertex.
+/// Each face's canonical reading is found once, in linear time (least rotation), so the
+/// whole query is O(n log n) in the corners, however often a face repeats a vertex.
 #[must_use]
 pub fn duplicate_faces(mesh: &PolyMesh) -> Vec<u32> {
-    // Canonical readings, stored like the corners (same offsets).
-    let starts = mesh.face_starts();
-    let mut canon = vec![0u32; mesh.num_corners()];
-    let mut slices: Vec<&mut [u32]> = Vec::with_capacity(mesh.num_faces());
-    let mut rest = canon.as_mut_slice();
-    for w in starts.windows(2) {
-        let (head, tail) = rest.split_at_mut((w[1] - w[0]) as usize);
-        slices.push(head);
-        rest = tail;
-    }
-    // Sort faces by a 32-bit hash of their canonical reading, the face index in the low bits;
-    // then compare canonical readings exactly within runs of equal hashes.
-    let mut keys: Vec<u64> = slices
+    // Each face's canonical reading, found once (linear time), and a 32-bit hash of it. Faces
+    // are sorted by hash, the face index in the low bits; readings are compared exactly only
+    // within runs of equal hashes.
+    let readings: Vec<(usize, bool)> = (0..mesh.num_faces())
         .into_par_iter()
-        .enumerate()
-        .map(|(f, out)| {
+        .map(|f| canonical_reading(mesh.face(f)))
+        .collect();
+    let reading_of = |f: u32| {
+        let face = mesh.face(f as usize);
+        (face.len(), cycle(face, readings[f as usize]))
+    };
+    let mut keys: Vec<u64> = (0..mesh.num_faces())
+        .into_par_iter()
+        .map(|f| {
             let face = mesh.face(f);
-            let reading = canonical_reading(face);
-            for (o, v) in out.iter_mut().zip(cycle(face, reading)) {
-                *o = v;
-            }
-            (u64::from(hash_words(out)) << 32) | f as u64
+            (u64::from(hash_cycle(face.len(), cycle(face, readings[f]))) << 32) | f as u64
         })
         .collect();
     keys.par_sort_unstable();
-    let canon_of = |f: u32| &canon[mesh.face_corners(f as usize)];
+    let same = |a: u32, b: u32| {
+        let ((la, ra), (lb, rb)) = (reading_of(a), reading_of(b));
+        la == lb && ra.eq(rb)
+    };
     let mut out = Vec::new();
     let mut run: Vec<u32> = Vec::new();
     let mut i = 0;
@@ -440,9 +437,12 @@ pub fn duplicate_faces(mesh: &PolyMesh) -> Vec<u32> {
             run.clear();
             run.extend(keys[i..j].iter().map(|&k| entry_corner(k)));
             // Equal readings end up adjacent, lowest face first.
-            run.sort_unstable_by(|&a, &b| canon_of(a).cmp(canon_of(b)).then(a.cmp(&b)));
+            run.sort_unstable_by(|&a, &b| {
+                let ((la, ra), (lb, rb)) = (reading_of(a), reading_of(b));
+                la.cmp(&lb).then_with(|| ra.cmp(rb)).then(a.cmp(&b))
+            });
             for w in run.windows(2) {
-                if canon_of(w[0]) == canon_of(w[1]) {
+                if same(w[0], w[1]) {
                     out.push(w[1]);
                 }
             }
@@ -512,6 +512,28 @@ fn canonical_reading(face: &[u32]) -> (usize, bool) {
     if k == 0 {
         return (0, true);
     }
+    // The usual case: the smallest vertex occurs once, so the reading starts there, in the
+    // direction of its smaller neighbour (equal neighbours need the general comparison).
+    let (mut min, mut at, mut count) = (face[0], 0, 1);
+    for (i, &v) in face.iter().enumerate().skip(1) {
+        if v < min {
+            (min, at, count) = (v, i, 1);
+        } else if v == min {
+            count += 1;
+        }
+    }
+    if count == 1 {
+        let (next, prev) = (face[(at + 1) % k], face[(at + k - 1) % k]);
+        if next != prev {
+            return (at, next < prev);
+        }
+        let backward = (at, false);
+        return if cycle(face, backward).lt(cycle(face, (at, true))) {
+            backward
+        } else {
+            (at, true)
+        };
+    }
     let forward = least_rotation(k, |i| face[i]);
     // The reversed sequence r(i) = face[k - 1 - i]; its rotation by s reads face backwards
     // from index k - 1 - s.
@@ -528,19 +550,17 @@ fn canonical_reading(face: &[u32]) -> (usize, bool) {
 fn cycle(face: &[u32], (start, forward): (usize, bool)) -> impl Iterator<Item = u32> + '_ {
     let k = face.len();
     (0..k).map(move |j| {
-        if forward {
-            face[(start + j) % k]
-        } else {
-            face[(start + k - j) % k]
-        }
+        // start < k and j < k: one subtraction replaces the modulo.
+        let i = if forward { start + j } else { start + k - j };
+        face[if i >= k { i - k } else { i }]
     })
 }
 
-/// A 32-bit hash of a sequence (FxHash-style mixing, then the high half of a 64-bit
-/// finaliser). Only speeds up the search: equal hashes are compared exactly.
-fn hash_words(words: &[u32]) -> u32 {
-    let mut h = words.len() as u64;
-    for &v in words {
+/// A 32-bit hash of a sequence of `len` words (FxHash-style mixing, then the high half of a
+/// 64-bit finaliser). Only speeds up the search: equal hashes are compared exactly.
+fn hash_cycle(len: usize, words: impl Iterator<Item = u32>) -> u32 {
+    let mut h = len as u64;
+    for v in words {
         h = (h.rotate_left(5) ^ u64::from(v)).wrapping_mul(0x51_7c_c1_b7_27_22_0a_95);
     }
     // splitmix64's finaliser spreads the bits.

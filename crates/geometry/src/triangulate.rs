@@ -74,13 +74,11 @@ pub fn triangulate(mesh: &PolyMesh) -> Result<PolyMesh, MeshError> {
     let nt = total;
     checked_u32(3 * nt, "corners")?;
     let remap = |ranges: &[FaceRange]| remap_ranges(ranges, &first_triangle);
-    let src = mesh.clone().into_parts();
+    let cp = mesh.corner_positions();
+    let (uv_in, normal_in) = (mesh.uvs().corner_indices(), mesh.normals().corner_indices());
     let mut corner_positions = Vec::with_capacity(3 * nt);
-    let mut uv_indices = src.uvs.corner_indices().map(|_| Vec::with_capacity(3 * nt));
-    let mut normal_indices = src
-        .normals
-        .corner_indices()
-        .map(|_| Vec::with_capacity(3 * nt));
+    let mut uv_indices = uv_in.map(|_| Vec::with_capacity(3 * nt));
+    let mut normal_indices = normal_in.map(|_| Vec::with_capacity(3 * nt));
 
     let mut clipper = EarClipper::default();
     let mut points: Vec<Point3d> = Vec::new();
@@ -100,35 +98,43 @@ pub fn triangulate(mesh: &PolyMesh) -> Result<PolyMesh, MeshError> {
         for t in &triangles {
             for &local in t {
                 let c = start + local;
-                corner_positions.push(src.corner_positions[c]);
-                if let (Some(out), Some(inp)) = (&mut uv_indices, src.uvs.corner_indices()) {
+                corner_positions.push(cp[c]);
+                if let (Some(out), Some(inp)) = (&mut uv_indices, uv_in) {
                     out.push(inp[c]);
                 }
-                if let (Some(out), Some(inp)) = (&mut normal_indices, src.normals.corner_indices())
-                {
+                if let (Some(out), Some(inp)) = (&mut normal_indices, normal_in) {
                     out.push(inp[c]);
                 }
             }
         }
     }
-    fn with_indices<T>(a: Attribute<T>, new: Option<Vec<u32>>) -> Attribute<T> {
+    /// The attribute with new corner indices (per-corner values are kept as they are).
+    fn with_indices<T: Clone>(a: &Attribute<T>, new: Option<Vec<u32>>) -> Attribute<T> {
         match (a, new) {
-            (Attribute::PerCorner { values, .. }, Some(indices)) => {
-                Attribute::PerCorner { values, indices }
-            }
-            (a, _) => a,
+            (Attribute::PerCorner { values, .. }, Some(indices)) => Attribute::PerCorner {
+                values: values.clone(),
+                indices,
+            },
+            (a, _) => a.clone(),
         }
     }
     let parts = PolyMeshParts {
+        positions: mesh.positions().to_vec(),
+        weights: mesh.weights().map(<[f32]>::to_vec),
+        colors: mesh.colors().map(<[luxel_math::Rgb]>::to_vec),
+        alphas: mesh.alphas().map(<[f32]>::to_vec),
+        uvs: with_indices(mesh.uvs(), uv_indices),
+        normals: with_indices(mesh.normals(), normal_indices),
         face_starts: (0..=nt).map(|t| idx(3 * t)).collect(),
         corner_positions,
+        line_starts: mesh.line_starts().to_vec(),
+        line_vertices: mesh.line_vertices().to_vec(),
+        points: mesh.points().to_vec(),
         objects: remap(mesh.objects()),
         groups: remap(mesh.groups()),
         smoothing_groups: remap(mesh.smoothing_groups()),
         materials: remap(mesh.materials()),
-        uvs: with_indices(src.uvs, uv_indices),
-        normals: with_indices(src.normals, normal_indices),
-        ..src
+        material_libs: mesh.material_libs().to_vec(),
     };
     Ok(PolyMesh::from_parts_unchecked(parts))
 }
@@ -153,8 +159,10 @@ struct EarClipper {
     next: Vec<usize>,
     /// Corners not cut off yet.
     alive: Vec<bool>,
-    /// The corners that are or were reflex, bucketed by a uniform grid over the polygon.
+    /// The corners that are or were reflex, bucketed by a uniform grid over the polygon (for
+    /// polygons of more than [`SMALL_POLYGON`] corners).
     grid: ReflexGrid,
+    use_grid: bool,
     /// Point-in-triangle tests and corner scans done so far, against [`work_budget`].
     work: usize,
 }
@@ -221,6 +229,9 @@ impl ReflexGrid {
     }
 }
 
+/// Polygons of up to this many corners scan their ring in an ear test instead of a grid.
+const SMALL_POLYGON: usize = 24;
+
 /// The most point-in-triangle tests and corner scans ear clipping spends on a polygon of `k`
 /// corners before it fans the rest: O(k log k), far above what simple polygons need (a convex
 /// one needs none, as it has no reflex corners) but a bound for self-overlapping input, where
@@ -273,12 +284,16 @@ impl EarClipper {
         self.prev.extend((0..k).map(|i| (i + k - 1) % k));
         self.next.clear();
         self.next.extend((0..k).map(|i| (i + 1) % k));
-        self.alive.clear();
-        self.alive.resize(k, true);
-        self.grid.reset(&self.xy);
-        for b in 0..k {
-            if self.turn(b) <= 0.0 {
-                self.grid.insert(b, self.xy[b]);
+        // Small polygons scan their ring; a grid pays off from a few dozen corners.
+        self.use_grid = k > SMALL_POLYGON;
+        if self.use_grid {
+            self.alive.clear();
+            self.alive.resize(k, true);
+            self.grid.reset(&self.xy);
+            for b in 0..k {
+                if self.turn(b) <= 0.0 {
+                    self.grid.insert(b, self.xy[b]);
+                }
             }
         }
         self.work = 0;
@@ -327,10 +342,12 @@ impl EarClipper {
         out.push([a, b, c]);
         self.next[a] = c;
         self.prev[c] = a;
-        self.alive[b] = false;
-        for corner in [a, c] {
-            if self.turn(corner) <= 0.0 {
-                self.grid.insert(corner, self.xy[corner]);
+        if self.use_grid {
+            self.alive[b] = false;
+            for corner in [a, c] {
+                if self.turn(corner) <= 0.0 {
+                    self.grid.insert(corner, self.xy[corner]);
+                }
             }
         }
         c
@@ -348,6 +365,32 @@ impl EarClipper {
         let (a, pb, c) = (self.xy[ia], self.xy[b], self.xy[ic]);
         if orient(a, pb, c) <= 0.0 {
             return false;
+        }
+        // Whether remaining corner `p` (not a, b or c) blocks the ear.
+        let blocks = |p: usize| {
+            let q = self.xy[p];
+            q != a
+                && q != pb
+                && q != c
+                && orient(a, pb, q) >= 0.0
+                && orient(pb, c, q) >= 0.0
+                && orient(c, a, q) >= 0.0
+                && self.turn(p) <= 0.0
+        };
+        if !self.use_grid {
+            let mut p = self.next[ic];
+            let mut work = 0;
+            let mut blocked = false;
+            while p != ia {
+                work += 1;
+                if blocks(p) {
+                    blocked = true;
+                    break;
+                }
+                p = self.next[p];
+            }
+            self.work += work;
+            return !blocked;
         }
         let g = &self.grid;
         let (x0, x1) = (
@@ -369,15 +412,7 @@ impl EarClipper {
                     if !self.alive[p] || p == ia || p == b || p == ic {
                         continue;
                     }
-                    let q = self.xy[p];
-                    if q != a
-                        && q != pb
-                        && q != c
-                        && orient(a, pb, q) >= 0.0
-                        && orient(pb, c, q) >= 0.0
-                        && orient(c, a, q) >= 0.0
-                        && self.turn(p) <= 0.0
-                    {
+                    if blocks(p) {
                         blocked = true;
                         break 'cells;
                     }

@@ -12,8 +12,8 @@
 //! `0.0`). (A [`PolyMesh`] holds only finite positions; [`weld_positions`] on a raw slice
 //! never merges a position with a NaN or infinite coordinate.)
 //!
-//! Candidates are found with a uniform hash grid of cell size `2 eps`: the representatives
-//! within `eps` of a point lie in the 2 × 2 × 2 cells nearest to it. Cell keys are exact
+//! Candidates are found with a uniform hash grid of cell size `4 eps`: the representatives
+//! within `eps` of a point lie in the at most 2 × 2 × 2 cells its `eps` box overlaps. Cell keys are exact
 //! (`floor(x / 2 eps)` kept as a float, never saturated), so the cell stays `2 eps` wide for
 //! any `eps`, and a cell holds a bounded number of representatives because they are more than
 //! `eps` apart: the weld takes linear expected time for every input, whatever `eps` (a tiny
@@ -54,7 +54,7 @@
 //! ```
 
 use std::collections::HashMap;
-use std::hash::{BuildHasher, Hasher};
+use std::hash::{BuildHasherDefault, Hasher};
 
 use luxel_math::Point3;
 
@@ -273,11 +273,12 @@ fn exact_duplicates(positions: &[Point3]) -> Vec<u32> {
     rep
 }
 
-/// The grid cell of coordinate `y` on one axis: `floor(y / cell)`, kept as an `f64` (never
-/// converted to an integer, so no key saturates however small the cell), with `-0` made `+0`.
+/// The grid cell of coordinate `y` on one axis: `floor(y / cell)` (as `y` times the inverse
+/// cell size, which is as monotone in `y`), kept as an `f64` (never converted to an integer,
+/// so no key saturates however small the cell), with `-0` made `+0`.
 #[inline]
-fn cell_key(y: f64, cell: f64) -> f64 {
-    (y / cell).floor() + 0.0
+fn cell_key(y: f64, inv_cell: f64) -> f64 {
+    (y * inv_cell).floor() + 0.0
 }
 
 /// The next cell key after `k`: `k + 1` while keys are exact integers, else the next `f64`
@@ -295,15 +296,15 @@ fn next_key(k: f64) -> f64 {
 }
 
 /// `eps > 0`: greedy representatives in index order, found through a hash grid of cell size
-/// `2 eps` whose cells hold linked lists of representatives.
+/// `4 eps` whose cells hold linked lists of representatives.
 ///
 /// Correctness: a representative `r` within `eps` of `p` satisfies `p - eps <= r <= p + eps`
 /// on each axis; rounding is monotone and `r` is representable, so the computed
 /// `p - eps <= r <= p + eps` still holds, and the monotone key function puts `r`'s cell
 /// between the keys of `p - eps` and `p + eps`, all of which are visited. Cost: since the cell
-/// is `2 eps` wide, those keys are 2 per axis (a few more only where `|p| / eps` is beyond
-/// 2^50 and rounding widens the range), and a cell holds at most a bounded number of
-/// representatives, because representatives are more than `eps` apart. So the weld takes
+/// is `4 eps` wide, those keys are 1 or 2 per axis (a few more only where `|p| / eps` is beyond
+/// 2^50 and rounding widens the range), and a cell holds a bounded number of representatives
+/// (at most 125), because representatives are more than `eps` apart. So the weld takes
 /// linear time for any `eps`, including one far below the coordinates' precision (which
 /// earlier put every point into one saturated cell and took quadratic time).
 ///
@@ -312,11 +313,16 @@ fn next_key(k: f64) -> f64 {
 /// depend on the seed.
 fn grid_weld(positions: &[Point3], eps: f64) -> Vec<u32> {
     const END: u32 = u32::MAX;
-    let cell = 2.0 * eps;
+    // Cells 4 eps wide: the range [p - eps, p + eps] covers one cell on an axis half the time
+    // (two otherwise), so a query looks at 3.4 cells on average instead of 8.
+    let inv_cell = 0.25 / eps;
     let eps2 = eps * eps;
     let seed = CellSeed::new();
-    let mut heads: HashMap<[u64; 3], u32, CellSeed> =
-        HashMap::with_capacity_and_hasher(positions.len(), seed);
+    // Keyed by the cell's seeded 64-bit hash. Two cells that share one (with odds of about
+    // n^2 / 2^64, and no way to aim for it without the seed) only share a list: every
+    // candidate's distance is checked, so the result cannot change.
+    let mut heads: HashMap<u64, u32, BuildHasherDefault<HashedKey>> =
+        HashMap::with_capacity_and_hasher(positions.len(), BuildHasherDefault::default());
     let mut next_in_cell = vec![END; positions.len()];
     let mut rep: Vec<u32> = (0..idx(positions.len())).collect();
     for (v, p) in positions.iter().enumerate() {
@@ -325,8 +331,8 @@ fn grid_weld(positions: &[Point3], eps: f64) -> Vec<u32> {
             continue;
         }
         let c = [p.x, p.y, p.z];
-        let lo = c.map(|x| cell_key(x - eps, cell));
-        let hi = c.map(|x| cell_key(x + eps, cell));
+        let lo = c.map(|x| cell_key(x - eps, inv_cell));
+        let hi = c.map(|x| cell_key(x + eps, inv_cell));
         let mut best = END;
         let mut kz = lo[2];
         while kz <= hi[2] {
@@ -334,7 +340,7 @@ fn grid_weld(positions: &[Point3], eps: f64) -> Vec<u32> {
             while ky <= hi[1] {
                 let mut kx = lo[0];
                 while kx <= hi[0] {
-                    if let Some(&head) = heads.get(&[kx.to_bits(), ky.to_bits(), kz.to_bits()]) {
+                    if let Some(&head) = heads.get(&seed.hash([kx, ky, kz])) {
                         let mut r = head;
                         while r != END {
                             if r < best
@@ -352,7 +358,7 @@ fn grid_weld(positions: &[Point3], eps: f64) -> Vec<u32> {
             kz = next_key(kz);
         }
         if best == END {
-            let key = c.map(|x| cell_key(x, cell).to_bits());
+            let key = seed.hash(c.map(|x| cell_key(x, inv_cell)));
             let head = heads.entry(key).or_insert(END);
             next_in_cell[v] = *head;
             *head = idx(v);
@@ -363,16 +369,24 @@ fn grid_weld(positions: &[Point3], eps: f64) -> Vec<u32> {
     rep
 }
 
-/// The hash of grid cells: a folded 64 x 64 -> 128-bit multiply over the key's words, keyed
-/// by a seed that std's `RandomState` draws per call.
+/// The hash of grid cells: folded 64 x 64 -> 128-bit multiplies over the bits of the three
+/// axis keys, keyed by a seed that std's `RandomState` draws per call (as `foldhash` and
+/// `ahash` do), so that crafted coordinates cannot aim for collisions.
 #[derive(Clone, Copy)]
-struct CellSeed([u64; 2]);
+struct CellSeed([u64; 3]);
 
 impl CellSeed {
     fn new() -> Self {
         use std::hash::BuildHasher;
         let s = std::collections::hash_map::RandomState::new();
-        Self([s.hash_one(0x5eed_u64), s.hash_one(0xce11_u64) | 1])
+        Self([s.hash_one(1u8), s.hash_one(2u8), s.hash_one(3u8) | 1])
+    }
+
+    #[inline]
+    fn hash(self, k: [f64; 3]) -> u64 {
+        let [a, b, c] = k.map(f64::to_bits);
+        let h = folded_multiply(a ^ self.0[0], b ^ self.0[1]);
+        folded_multiply(h ^ c, self.0[2])
     }
 }
 
@@ -384,41 +398,24 @@ fn folded_multiply(a: u64, b: u64) -> u64 {
     lo ^ hi
 }
 
-impl BuildHasher for CellSeed {
-    type Hasher = CellHasher;
-    fn build_hasher(&self) -> CellHasher {
-        CellHasher {
-            state: self.0[0],
-            key: self.0[1],
-        }
-    }
-}
+/// A hasher for keys that are already seeded hashes: it passes them through.
+#[derive(Default)]
+struct HashedKey(u64);
 
-/// See [`CellSeed`].
-struct CellHasher {
-    state: u64,
-    key: u64,
-}
-
-impl Hasher for CellHasher {
+impl Hasher for HashedKey {
     fn finish(&self) -> u64 {
-        folded_multiply(self.state, self.key)
+        self.0
     }
 
     fn write(&mut self, bytes: &[u8]) {
-        for chunk in bytes.chunks(8) {
-            let mut word = [0u8; 8];
-            word[..chunk.len()].copy_from_slice(chunk);
-            self.write_u64(u64::from_le_bytes(word));
+        // Only `u64` keys are hashed with it; fold any other bytes in all the same.
+        for &b in bytes {
+            self.0 = self.0.rotate_left(8) ^ u64::from(b);
         }
     }
 
     fn write_u64(&mut self, i: u64) {
-        self.state = folded_multiply(self.state ^ i, self.key ^ 0x9e37_79b9_7f4a_7c15);
-    }
-
-    fn write_usize(&mut self, i: usize) {
-        self.write_u64(i as u64);
+        self.0 = i;
     }
 }
 
