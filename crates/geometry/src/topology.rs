@@ -949,21 +949,25 @@ mod tests {
     }
 
     /// A vertex on many boundary sides (a bowtie of many triangles) made loop chaining scan
-    /// all sides at the vertex on every visit; the per-fan lists make it O(B log B).
+    /// all sides at the vertex on every visit (0.8 s for 20 000 triangles, quadratic); the
+    /// per-fan lists make it O(B log B). The hub has the largest index, so that loops start
+    /// away from it and pass through it.
     #[test]
     fn vertex_on_many_boundary_edges_chains_in_n_log_n() {
         let n = 20_000u32;
-        let faces: Vec<Vec<u32>> = (0..n).map(|i| vec![0, 1 + 2 * i, 2 + 2 * i]).collect();
+        let hub = 2 * n;
+        let faces: Vec<Vec<u32>> = (0..n).map(|i| vec![hub, 2 * i, 2 * i + 1]).collect();
         let refs: Vec<&[u32]> = faces.iter().map(Vec::as_slice).collect();
         let m = mesh(1 + 2 * n as usize, &refs);
         let loops = boundary_loops(&m);
         assert_eq!(loops.len(), n as usize);
         for (i, l) in loops.iter().enumerate() {
             let i = u32::try_from(i).unwrap();
-            assert_eq!(l, &[0, 1 + 2 * i, 2 + 2 * i]);
+            // Each loop starts at its smallest edge (2i, 2i + 1), in face direction.
+            assert_eq!(l, &[2 * i, 2 * i + 1, hub]);
         }
-        assert_eq!(non_manifold_vertices(&m), vec![0]);
-        assert_eq!(vertex_fan_counts(&m)[0], n);
+        assert_eq!(non_manifold_vertices(&m), vec![hub]);
+        assert_eq!(vertex_fan_counts(&m)[hub as usize], n);
     }
 
     /// `f 1 2 1 3` and `f 1 1 1` pass the edge tests (every edge used twice in opposite
