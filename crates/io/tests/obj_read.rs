@@ -390,3 +390,18 @@ fn comment_right_after_a_number_is_accepted() {
         "{e}"
     );
 }
+
+/// A NUL byte beyond the first 64 KiB (which are checked up front) inside a name made a mesh
+/// that the writer could not write back (found by the fuzzer); names are checked where read.
+#[test]
+fn nul_in_a_name_is_a_binary_file_anywhere() {
+    let mut src = "# padding\n".repeat(8000);
+    src.push_str("v 0 0 0\nv 1 0 0\nv 0 1 0\ng a\0b\nf 1 2 3\n");
+    let e = err(&src);
+    assert_eq!(
+        e.to_string(),
+        "8004:4: found a NUL byte: this is a binary file, not an OBJ text file"
+    );
+    let e = err(&src.replace("g a\0b", "mtllib a\0.mtl"));
+    assert!(e.to_string().starts_with("8004:9: found a NUL byte"), "{e}");
+}

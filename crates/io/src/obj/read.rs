@@ -410,10 +410,10 @@ fn parse_statement(
                 ));
             }
         }
-        b"o" => push_range(&mut c.objects, rest, &c.face_starts),
-        b"g" => push_range(&mut c.groups, rest, &c.face_starts),
-        b"s" => push_range(&mut c.smoothing_groups, rest, &c.face_starts),
-        b"usemtl" => push_range(&mut c.materials, rest, &c.face_starts),
+        b"o" => push_range(&mut c.objects, rest, &c.face_starts, &off)?,
+        b"g" => push_range(&mut c.groups, rest, &c.face_starts, &off)?,
+        b"s" => push_range(&mut c.smoothing_groups, rest, &c.face_starts, &off)?,
+        b"usemtl" => push_range(&mut c.materials, rest, &c.face_starts, &off)?,
         b"mtllib" => {
             let mut r = strip_comment(rest);
             loop {
@@ -421,6 +421,7 @@ fn parse_statement(
                 if tok.is_empty() {
                     break;
                 }
+                no_nul(tok, &off)?;
                 c.material_libs
                     .push(String::from_utf8_lossy(tok).into_owned());
                 r = after;
@@ -537,13 +538,32 @@ fn parse_vertex_list(
     }
 }
 
-fn push_range(ranges: &mut Vec<FaceRange>, rest: &[u8], face_starts: &[u32]) {
+fn push_range(
+    ranges: &mut Vec<FaceRange>,
+    rest: &[u8],
+    face_starts: &[u32],
+    off: &dyn Fn(&[u8]) -> usize,
+) -> Result<(), At> {
     let name = trim_ws(strip_comment(rest));
+    no_nul(name, off)?;
     ranges.push(FaceRange {
         name: String::from_utf8_lossy(name).into_owned(),
         // A chunk's face count fits (its corners do, see `local_u32`); saturate regardless.
         start: u32::try_from(face_starts.len() - 1).unwrap_or(u32::MAX),
     });
+    Ok(())
+}
+
+/// A NUL byte marks a binary file wherever it is (the first 64 KiB are checked up front; a
+/// name is checked where it is read, so that no name holds one).
+fn no_nul(name: &[u8], off: &dyn Fn(&[u8]) -> usize) -> Result<(), At> {
+    match memchr::memchr(0, name) {
+        Some(p) => Err(at(
+            off(&name[p..]),
+            "found a NUL byte: this is a binary file, not an OBJ text file".into(),
+        )),
+        None => Ok(()),
+    }
 }
 
 /// A chunk-local count as `u32`, or an error: luxel meshes index with 32 bits.

@@ -79,6 +79,15 @@ fn name_error(what: &'static str, index: usize, name: &str, reason: &'static str
     }
 }
 
+/// The bytes the OBJ reader takes as whitespace between tokens (`text::is_ws`).
+fn is_obj_space(c: char) -> bool {
+    matches!(c, ' ' | '\t' | '\r' | '\x0b' | '\x0c')
+}
+
+/// Refuses exactly the names the OBJ reader would not give back unchanged: it splits lines at
+/// `\n`, takes a NUL for a binary file, cuts a `#` comment, trims whitespace at both ends,
+/// continues a line that ends in `\`, and splits `mtllib` names at whitespace. Everything
+/// else (other control characters, any Unicode) round-trips.
 fn check_name(
     what: &'static str,
     index: usize,
@@ -86,19 +95,22 @@ fn check_name(
     spaces_inside: bool,
 ) -> Result<(), ObjWriteError> {
     let err = |reason| Err(name_error(what, index, name, reason));
-    if name.chars().any(|c| c.is_control()) {
-        return err("it holds a control character (a line break, a NUL, ...)");
+    if name.contains('\n') {
+        return err("a line break would end the statement");
+    }
+    if name.contains('\0') {
+        return err("a NUL byte marks a binary file");
     }
     if name.contains('#') {
         return err("'#' starts a comment in OBJ");
     }
-    if name.trim() != name {
+    if name.starts_with(is_obj_space) || name.ends_with(is_obj_space) {
         return err("readers drop leading and trailing whitespace");
     }
     if name.ends_with('\\') {
         return err("a trailing backslash continues the line in OBJ");
     }
-    if !spaces_inside && name.contains(char::is_whitespace) {
+    if !spaces_inside && name.contains(is_obj_space) {
         return err("whitespace separates material library names in OBJ");
     }
     Ok(())
@@ -280,12 +292,22 @@ mod tests {
         let e = write_obj(&named("a\nb", "m.mtl"), Vec::new()).unwrap_err();
         assert_eq!(
             e.to_string(),
-            "group 0 (\"a\\nb\") cannot be written to OBJ: it holds a control character (a line \
-             break, a NUL, ...)"
+            "group 0 (\"a\\nb\") cannot be written to OBJ: a line break would end the statement"
         );
-        let mut out = Vec::new();
-        write_obj(&named("two words", "m.mtl"), &mut out).unwrap();
-        assert!(String::from_utf8(out).unwrap().contains("\ng two words\n"));
+        // What the reader gives back unchanged is written: inner spaces, other control
+        // characters (the OBJ fuzzer found a group name with U+0014), Unicode spaces at the
+        // ends (the reader trims only ASCII whitespace).
+        for name in [
+            "two words",
+            "left s\u{14}ide",
+            "\u{a0}nbsp\u{a0}",
+            "tab\tinside",
+        ] {
+            let mut out = Vec::new();
+            write_obj(&named(name, "m.mtl"), &mut out).unwrap();
+            let back = crate::obj::read_obj(&out).unwrap().mesh;
+            assert_eq!(back.groups()[0].name, name);
+        }
     }
 
     /// An empty PLY converted to OBJ gave a file with no geometry, which the OBJ reader
