@@ -86,8 +86,9 @@ fn is_obj_space(c: char) -> bool {
 
 /// Refuses exactly the names the OBJ reader would not give back unchanged: it splits lines at
 /// `\n`, takes a NUL for a binary file, cuts a `#` comment, trims whitespace at both ends,
-/// continues a line that ends in `\`, and splits `mtllib` names at whitespace. Everything
-/// else (other control characters, any Unicode) round-trips.
+/// and splits `mtllib` names at whitespace. Everything else (other control characters, any
+/// Unicode) round-trips; a name that ends in `\`, which would continue the line, is written
+/// with an empty comment after it (`g a\ #`), which the reader drops.
 fn check_name(
     what: &'static str,
     index: usize,
@@ -106,9 +107,6 @@ fn check_name(
     }
     if name.starts_with(is_obj_space) || name.ends_with(is_obj_space) {
         return err("readers drop leading and trailing whitespace");
-    }
-    if name.ends_with('\\') {
-        return err("a trailing backslash continues the line in OBJ");
     }
     if !spaces_inside && name.contains(is_obj_space) {
         return err("whitespace separates material library names in OBJ");
@@ -138,7 +136,7 @@ pub fn write_obj<W: Write>(mesh: &PolyMesh, out: W) -> Result<(), ObjWriteError>
     let mut w = io::BufWriter::with_capacity(1 << 16, out);
     writeln!(w, "# written by luxel {}", env!("CARGO_PKG_VERSION"))?;
     for lib in mesh.material_libs() {
-        writeln!(w, "mtllib {lib}")?;
+        writeln!(w, "mtllib {lib}{}", end_guard(lib))?;
     }
     let colors = mesh.colors();
     let weights = mesh.weights().filter(|_| colors.is_none());
@@ -175,7 +173,7 @@ pub fn write_obj<W: Write>(mesh: &PolyMesh, out: W) -> Result<(), ObjWriteError>
                 if name.is_empty() {
                     writeln!(w, "{kw}")?;
                 } else {
-                    writeln!(w, "{kw} {name}")?;
+                    writeln!(w, "{kw} {name}{}", end_guard(name))?;
                 }
                 cursors[k] += 1;
             }
@@ -220,6 +218,16 @@ pub fn write_obj<W: Write>(mesh: &PolyMesh, out: W) -> Result<(), ObjWriteError>
     }
     w.flush()?;
     Ok(())
+}
+
+/// What follows a name on its line: an empty comment when the name ends in `\` (which would
+/// otherwise continue the statement on the next line), else nothing.
+fn end_guard(name: &str) -> &'static str {
+    if name.ends_with('\\') {
+        " #"
+    } else {
+        ""
+    }
 }
 
 /// Formats 1-based OBJ indices without allocating.
@@ -277,8 +285,8 @@ mod tests {
             ("a\0", "m.mtl"),
             ("a # b", "m.mtl"),
             (" a", "m.mtl"),
-            ("a\\", "m.mtl"),
             ("a", "my lib.mtl"),
+            ("a", "tab\tlib.mtl"),
             ("a", ""),
         ] {
             let mut out = Vec::new();
@@ -302,11 +310,15 @@ mod tests {
             "left s\u{14}ide",
             "\u{a0}nbsp\u{a0}",
             "tab\tinside",
+            "ends in a backslash\\",
         ] {
             let mut out = Vec::new();
-            write_obj(&named(name, "m.mtl"), &mut out).unwrap();
+            write_obj(&named(name, "lib\\"), &mut out).unwrap();
             let back = crate::obj::read_obj(&out).unwrap().mesh;
             assert_eq!(back.groups()[0].name, name);
+            // A trailing backslash (the reader gives one for `mtllib lib\ # x`, as the fuzzer
+            // found) is followed by an empty comment, so it does not continue the line.
+            assert_eq!(back.material_libs(), &["lib\\"]);
         }
     }
 
