@@ -176,6 +176,8 @@ pub(crate) struct Summary {
     pub(crate) degenerate_faces: Vec<u32>,
     /// Faces that repeat a vertex, ascending.
     pub(crate) repeated_vertex_faces: Vec<u32>,
+    /// The bounding box of all positions ([`bounding_box`]).
+    pub(crate) bounds: Option<(Point3, Point3)>,
 }
 
 /// Area, signed volume and degenerate faces in one parallel pass, summed as
@@ -183,7 +185,8 @@ pub(crate) struct Summary {
 /// degenerate when it repeats a vertex or when twice its area is at most `tolerance` times
 /// its longest edge squared.
 pub(crate) fn summarize(mesh: &PolyMesh, tolerance: f64) -> Summary {
-    let centre = volume_centre(bounding_box(mesh));
+    let bounds = bounding_box(mesh);
+    let centre = volume_centre(bounds);
     let parts = chunked(mesh.num_faces(), |faces| {
         let (mut area, mut six_v) = (0.0, 0.0);
         let (mut degenerate, mut repeated) = (Vec::new(), Vec::new());
@@ -214,6 +217,7 @@ pub(crate) fn summarize(mesh: &PolyMesh, tolerance: f64) -> Summary {
         signed_volume,
         degenerate_faces,
         repeated_vertex_faces,
+        bounds,
     }
 }
 

@@ -382,21 +382,8 @@ impl PolyMesh {
             check_index("face", face, "vertex", v, self.p.positions.len(), false)?;
         }
         let total = self.p.corner_positions.len() + corners.len();
-        let end = u32::try_from(total).map_err(|_| MeshError::TooLarge {
-            what: "corners",
-            count: total,
-        })?;
-        self.p.corner_positions.extend_from_slice(corners);
-        for attr_indices in [
-            per_corner_indices(&mut self.p.uvs),
-            per_corner_indices(&mut self.p.normals),
-        ]
-        .into_iter()
-        .flatten()
-        {
-            attr_indices.resize(total, NO_INDEX);
-        }
-        self.p.face_starts.push(end);
+        checked_u32(total, "corners")?;
+        self.p.push_face(corners);
         Ok(())
     }
 

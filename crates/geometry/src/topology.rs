@@ -175,7 +175,6 @@ pub fn analyze(mesh: &PolyMesh) -> MeshReport {
         euler_characteristic,
         boundary_loops.len(),
     );
-    let bounds = measure::bounding_box(mesh);
     MeshReport {
         num_vertices: mesh.num_vertices(),
         num_referenced_vertices,
@@ -204,7 +203,9 @@ pub fn analyze(mesh: &PolyMesh) -> MeshReport {
         repeated_vertex_faces: summary.repeated_vertex_faces,
         area: summary.area,
         signed_volume: summary.signed_volume,
-        bbox: bounds.map(|(lo, hi)| [lo.to_array(), hi.to_array()]),
+        bbox: summary
+            .bounds
+            .map(|(lo, hi)| [lo.to_array(), hi.to_array()]),
     }
 }
 
