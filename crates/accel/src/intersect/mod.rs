@@ -1,0 +1,10 @@
+//! Pairwise ray–shape intersection tests, one shape per file (`ray_<shape>.rs`).
+//!
+//! Each test takes a ray and an interval `[t_min, t_max]` (inclusive) and returns the hit's
+//! `t` with what the shape needs to reconstruct the surface; none panics on any input.
+
+pub mod ray_triangle;
+
+pub use ray_triangle::{
+    intersect_triangle, intersect_triangle_moller_trumbore, triangle_surface, TriangleHit,
+};

@@ -1,0 +1,175 @@
+//! What accelerators are built over: any indexed set of bounded, ray-testable primitives.
+//!
+//! [`Primitives`] is the whole contract. [`Triangles`] implements it over borrowed slices of
+//! points and index triples, as a mesh or a scene hands them over; analytic shapes implement
+//! it too (see [`crate::shapes`]), so one accelerator can hold both.
+
+use crate::error::AccelError;
+use crate::hit::{PrimHit, SurfaceHit};
+use crate::intersect::ray_triangle::{
+    intersect_triangle, intersect_triangle_moller_trumbore, triangle_surface,
+};
+use crate::ray::PreparedRay;
+use luxel_math::{Bounds3, Point3};
+
+/// An indexed set of primitives an accelerator can be built over.
+///
+/// Indices run over `0..len()`. A primitive whose bounds are empty or not finite (a
+/// triangle with a NaN vertex, say) is skipped by every builder: it can never be hit.
+pub trait Primitives: Sync {
+    /// The number of primitives (at most `u32::MAX`).
+    fn len(&self) -> usize;
+
+    /// Whether there are none.
+    fn is_empty(&self) -> bool {
+        self.len() == 0
+    }
+
+    /// The bounding box of primitive `index`: closed, possibly flat (zero thickness on an
+    /// axis), [`Bounds3::EMPTY`] for a primitive that cannot be hit.
+    fn bounds(&self, index: usize) -> Bounds3;
+
+    /// The intersection of `ray` with primitive `index` with `t_min <= t <= t_max`.
+    fn intersect(&self, index: usize, ray: &PreparedRay, t_min: f32, t_max: f32)
+        -> Option<PrimHit>;
+
+    /// The surface at a hit on primitive `index` reported by [`Self::intersect`] with
+    /// coordinates `(u, v)`: point, error bound, normal. `None` for an index out of range or a
+    /// degenerate primitive.
+    fn surface(&self, index: usize, u: f32, v: f32) -> Option<SurfaceHit>;
+}
+
+/// Which ray–triangle test [`Triangles`] uses.
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Hash)]
+pub enum TriangleTest {
+    /// Woop, Benthin and Wald 2013: no ray slips between triangles sharing an edge.
+    #[default]
+    Watertight,
+    /// Möller–Trumbore 1997: the course's derivation; may leak through shared edges.
+    MollerTrumbore,
+}
+
+/// Triangles over borrowed slices: `positions` and index triples into it.
+///
+/// Checked on construction (every index in range, at most `u32::MAX` triangles), so queries
+/// never index out of bounds. Degenerate and non-finite triangles are allowed: they are
+/// never hit.
+#[derive(Clone, Copy, Debug)]
+pub struct Triangles<'a> {
+    positions: &'a [Point3],
+    indices: &'a [[u32; 3]],
+    test: TriangleTest,
+}
+
+impl<'a> Triangles<'a> {
+    /// Triangles `indices` over `positions`, with the watertight test.
+    ///
+    /// # Errors
+    /// [`AccelError::IndexOutOfRange`] naming the first triangle that references a missing
+    /// vertex; [`AccelError::TooManyPrimitives`] beyond `u32::MAX` triangles.
+    pub fn new(positions: &'a [Point3], indices: &'a [[u32; 3]]) -> Result<Self, AccelError> {
+        if u32::try_from(indices.len()).is_err() {
+            return Err(AccelError::TooManyPrimitives {
+                count: indices.len(),
+            });
+        }
+        let count = positions.len();
+        for (triangle, tri) in indices.iter().enumerate() {
+            if let Some(&index) = tri.iter().find(|&&i| i as usize >= count) {
+                return Err(AccelError::IndexOutOfRange {
+                    triangle,
+                    index,
+                    count,
+                });
+            }
+        }
+        Ok(Self {
+            positions,
+            indices,
+            test: TriangleTest::Watertight,
+        })
+    }
+
+    /// The same triangles tested with `test`.
+    #[must_use]
+    pub fn with_test(mut self, test: TriangleTest) -> Self {
+        self.test = test;
+        self
+    }
+
+    /// The vertex positions.
+    #[must_use]
+    pub fn positions(&self) -> &'a [Point3] {
+        self.positions
+    }
+
+    /// The index triples.
+    #[must_use]
+    pub fn indices(&self) -> &'a [[u32; 3]] {
+        self.indices
+    }
+
+    /// The test in use.
+    #[must_use]
+    pub fn test(&self) -> TriangleTest {
+        self.test
+    }
+
+    /// The three corners of triangle `index` (which must be `< len()`).
+    #[inline]
+    #[must_use]
+    pub fn vertices(&self, index: usize) -> [Point3; 3] {
+        let [a, b, c] = self.indices[index];
+        // In range by construction.
+        [
+            self.positions[a as usize],
+            self.positions[b as usize],
+            self.positions[c as usize],
+        ]
+    }
+}
+
+impl Primitives for Triangles<'_> {
+    #[inline]
+    fn len(&self) -> usize {
+        self.indices.len()
+    }
+
+    fn bounds(&self, index: usize) -> Bounds3 {
+        let [a, b, c] = self.vertices(index);
+        if !(a.is_finite() && b.is_finite() && c.is_finite()) {
+            return Bounds3::EMPTY;
+        }
+        Bounds3::from_point(a).union_point(b).union_point(c)
+    }
+
+    #[inline]
+    fn intersect(
+        &self,
+        index: usize,
+        ray: &PreparedRay,
+        t_min: f32,
+        t_max: f32,
+    ) -> Option<PrimHit> {
+        let [a, b, c] = self.vertices(index);
+        let hit = match self.test {
+            TriangleTest::Watertight => intersect_triangle(ray, a, b, c, t_min, t_max),
+            TriangleTest::MollerTrumbore => {
+                intersect_triangle_moller_trumbore(ray.ray(), a, b, c, t_min, t_max)
+            }
+        }?;
+        Some(PrimHit {
+            t: hit.t,
+            u: hit.b1,
+            v: hit.b2,
+        })
+    }
+
+    fn surface(&self, index: usize, u: f32, v: f32) -> Option<SurfaceHit> {
+        if index >= self.indices.len() {
+            return None;
+        }
+        let [a, b, c] = self.vertices(index);
+        triangle_surface(a, b, c, [1.0 - u - v, u, v])
+    }
+}

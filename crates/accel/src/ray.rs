@@ -1,0 +1,128 @@
+//! Rays `r(t) = o + t d` and the per-ray data that intersection tests share.
+
+use luxel_math::{Point3, Vector3};
+
+/// A ray `r(t) = origin + t * dir`. `dir` need not be normalized: every `t` luxel reports is
+/// in units of `dir`.
+#[derive(Clone, Copy, Debug, Default, PartialEq)]
+pub struct Ray {
+    /// Where the ray starts (`t = 0`).
+    pub origin: Point3,
+    /// The direction; `t` is measured in units of its length.
+    pub dir: Vector3,
+}
+
+impl Ray {
+    /// A ray from `origin` along `dir`.
+    #[must_use]
+    pub const fn new(origin: Point3, dir: Vector3) -> Self {
+        Self { origin, dir }
+    }
+
+    /// The point `origin + t * dir`.
+    #[inline]
+    #[must_use]
+    pub fn at(&self, t: f32) -> Point3 {
+        self.origin + self.dir * t
+    }
+
+    /// Whether the ray can hit anything: a finite origin and a finite, nonzero direction.
+    /// Queries treat any other ray as a miss. A direction whose largest component is
+    /// subnormal (below `f32::MIN_POSITIVE`) counts as zero: its reciprocal would overflow.
+    #[inline]
+    #[must_use]
+    pub fn is_valid(&self) -> bool {
+        self.origin.is_finite()
+            && self.dir.is_finite()
+            && self.dir.abs().max_component() >= f32::MIN_POSITIVE
+    }
+}
+
+/// A ray with the parametric interval `[t_min, t_max]` (inclusive at both ends, as in
+/// Embree) in which hits count.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct RayQuery {
+    /// The ray.
+    pub ray: Ray,
+    /// Smallest `t` that counts (inclusive).
+    pub t_min: f32,
+    /// Largest `t` that counts (inclusive); `f32::INFINITY` for no limit.
+    pub t_max: f32,
+}
+
+impl RayQuery {
+    /// A query over `[0, inf]`.
+    #[must_use]
+    pub const fn new(ray: Ray) -> Self {
+        Self {
+            ray,
+            t_min: 0.0,
+            t_max: f32::INFINITY,
+        }
+    }
+
+    /// A query over `[t_min, t_max]`.
+    #[must_use]
+    pub const fn with_range(ray: Ray, t_min: f32, t_max: f32) -> Self {
+        Self { ray, t_min, t_max }
+    }
+
+    /// Whether the query can have a hit: a valid ray and `t_min <= t_max` (neither NaN).
+    #[inline]
+    #[must_use]
+    pub fn is_valid(&self) -> bool {
+        self.ray.is_valid() && self.t_min <= self.t_max
+    }
+}
+
+/// A ray prepared once for many primitive tests: its inverse direction for slab tests, and
+/// the permutation and shear of the watertight triangle test (Woop, Benthin and Wald 2013).
+///
+/// Made only by [`PreparedRay::new`] from a valid ray, so every test may rely on a finite
+/// origin and a finite, nonzero direction.
+#[derive(Clone, Copy, Debug)]
+pub struct PreparedRay {
+    ray: Ray,
+    inv_dir: Vector3,
+    /// Axis indices: `kz` is the dominant axis of `dir`, `kx`, `ky` the other two.
+    pub(crate) k: [usize; 3],
+    /// Shear coefficients `(-d[kx] / d[kz], -d[ky] / d[kz], 1 / d[kz])`.
+    pub(crate) shear: [f32; 3],
+}
+
+impl PreparedRay {
+    /// Prepares `ray`, or `None` if it is not [valid](Ray::is_valid).
+    #[must_use]
+    pub fn new(ray: Ray) -> Option<Self> {
+        if !ray.is_valid() {
+            return None;
+        }
+        let d = ray.dir;
+        let inv_dir = Vector3::new(1.0 / d.x, 1.0 / d.y, 1.0 / d.z);
+        let kz = d.abs().max_dimension();
+        let kx = (kz + 1) % 3;
+        let ky = (kx + 1) % 3;
+        let dz = d[kz];
+        let shear = [-d[kx] / dz, -d[ky] / dz, 1.0 / dz];
+        Some(Self {
+            ray,
+            inv_dir,
+            k: [kx, ky, kz],
+            shear,
+        })
+    }
+
+    /// The ray.
+    #[inline]
+    #[must_use]
+    pub fn ray(&self) -> &Ray {
+        &self.ray
+    }
+
+    /// `(1 / dir.x, 1 / dir.y, 1 / dir.z)`, infinite on axes the ray is parallel to.
+    #[inline]
+    #[must_use]
+    pub fn inv_dir(&self) -> Vector3 {
+        self.inv_dir
+    }
+}
