@@ -34,7 +34,10 @@
 // `!(a <= b)` is how this crate says "not in range, or NaN": the negation is the point.
 #![allow(clippy::neg_cmp_op_on_partial_ord)]
 
+pub mod any;
 pub mod brute;
+pub mod bvh;
+pub mod closest;
 pub mod error;
 pub mod float;
 pub mod hit;
@@ -43,11 +46,18 @@ pub mod offset;
 pub mod primitives;
 pub mod query;
 pub mod ray;
+pub mod raygen;
+mod slab;
+pub mod wide_bvh;
 
+pub use any::AnyAccel;
 pub use brute::BruteForce;
+pub use bvh::{Bvh, BvhOptions};
+pub use closest::PointHit;
 pub use error::AccelError;
 pub use hit::{Hit, PrimHit, SurfaceHit};
 pub use offset::{offset_ray_origin, spawn_ray, spawn_ray_between, spawn_ray_to};
 pub use primitives::{Primitives, TriangleTest, Triangles};
 pub use query::{Accel, AccelKind, BuildStats, UnknownAccel};
 pub use ray::{PreparedRay, Ray, RayQuery};
+pub use wide_bvh::WideBvh;

@@ -17,6 +17,11 @@ use luxel_math::{Bounds3, Point3};
 /// Indices run over `0..len()`. A primitive whose bounds are empty or not finite (a
 /// triangle with a NaN vertex, say) is skipped by every builder: it can never be hit.
 pub trait Primitives: Sync {
+    /// A primitive's data as accelerators copy it into their leaves, in traversal order, so
+    /// that a leaf's primitives lie next to each other in memory (for triangles: the three
+    /// corners, not their indices).
+    type Leaf: Copy + Send + Sync + std::fmt::Debug;
+
     /// The number of primitives (at most `u32::MAX`).
     fn len(&self) -> usize;
 
@@ -29,9 +34,29 @@ pub trait Primitives: Sync {
     /// axis), [`Bounds3::EMPTY`] for a primitive that cannot be hit.
     fn bounds(&self, index: usize) -> Bounds3;
 
+    /// The leaf data of primitive `index`.
+    fn leaf(&self, index: usize) -> Self::Leaf;
+
+    /// The intersection of `ray` with a primitive given by its leaf data, with
+    /// `t_min <= t <= t_max`.
+    fn intersect_leaf(
+        &self,
+        leaf: &Self::Leaf,
+        ray: &PreparedRay,
+        t_min: f32,
+        t_max: f32,
+    ) -> Option<PrimHit>;
+
     /// The intersection of `ray` with primitive `index` with `t_min <= t <= t_max`.
-    fn intersect(&self, index: usize, ray: &PreparedRay, t_min: f32, t_max: f32)
-        -> Option<PrimHit>;
+    fn intersect(
+        &self,
+        index: usize,
+        ray: &PreparedRay,
+        t_min: f32,
+        t_max: f32,
+    ) -> Option<PrimHit> {
+        self.intersect_leaf(&self.leaf(index), ray, t_min, t_max)
+    }
 
     /// The surface at a hit on primitive `index` reported by [`Self::intersect`] with
     /// coordinates `(u, v)`: point, error bound, normal. `None` for an index out of range or a
@@ -130,6 +155,8 @@ impl<'a> Triangles<'a> {
 }
 
 impl Primitives for Triangles<'_> {
+    type Leaf = [Point3; 3];
+
     #[inline]
     fn len(&self) -> usize {
         self.indices.len()
@@ -144,14 +171,19 @@ impl Primitives for Triangles<'_> {
     }
 
     #[inline]
-    fn intersect(
+    fn leaf(&self, index: usize) -> [Point3; 3] {
+        self.vertices(index)
+    }
+
+    #[inline]
+    fn intersect_leaf(
         &self,
-        index: usize,
+        leaf: &[Point3; 3],
         ray: &PreparedRay,
         t_min: f32,
         t_max: f32,
     ) -> Option<PrimHit> {
-        let [a, b, c] = self.vertices(index);
+        let [a, b, c] = *leaf;
         let hit = match self.test {
             TriangleTest::Watertight => intersect_triangle(ray, a, b, c, t_min, t_max),
             TriangleTest::MollerTrumbore => {

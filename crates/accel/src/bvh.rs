@@ -1,0 +1,653 @@
+//! The bounding volume hierarchy: binned SAH build, flat node array, nearest-child-first
+//! traversal, and closest-point queries.
+//!
+//! Build: Wald, *On fast Construction of SAH-based Bounding Volume Hierarchies*, IEEE
+//! Symposium on Interactive Ray Tracing 2007. Each node bins its primitives' centroids into
+//! `bins` equal slots along each axis, sweeps the bins to evaluate the surface area
+//! heuristic `C = C_trav + (A_L N_L + A_R N_R) / A` at every bin boundary, and splits at the
+//! cheapest one (or makes a leaf when that is cheaper than splitting). Subtrees over more
+//! than [`PARALLEL_THRESHOLD`] primitives are built in parallel (rayon). The tree is then
+//! flattened depth-first into an array of 32-byte nodes (pbrt-v4's `LinearBVHNode`): the
+//! first child follows its parent, the node stores the index of the second.
+//!
+//! Complexity and bounds: O(n) work per level. Where centroids cannot be separated (all on
+//! one point, a million copies of one triangle) or below depth [`MAX_SAH_DEPTH`], a node is
+//! split at the median of its range instead, so the depth never exceeds
+//! `MAX_SAH_DEPTH + log2(n) + 1` and the build is O(n log n) on any input.
+
+use crate::brute::is_hittable;
+use crate::closest::{closest_point_on_triangle, PointHit};
+use crate::error::AccelError;
+use crate::hit::Hit;
+use crate::primitives::{Primitives, Triangles};
+use crate::query::{prepare, timed, Accel, BuildStats};
+use crate::ray::RayQuery;
+use crate::slab::SlabRay;
+use luxel_math::{Bounds3, Point3};
+
+/// Below this depth the builder uses SAH; deeper nodes split at the median.
+pub const MAX_SAH_DEPTH: usize = 48;
+/// Subtrees with more primitives than this are built on separate rayon tasks.
+pub const PARALLEL_THRESHOLD: usize = 4096;
+/// Traversal stack size: enough for any tree the builder makes.
+pub(crate) const STACK_SIZE: usize = MAX_SAH_DEPTH + 34;
+
+/// Options of the BVH build.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct BvhOptions {
+    /// SAH bins per axis: 2 to 32, default 16 (Wald 2007 finds 16 to 32 as good as a full
+    /// sweep).
+    pub bins: usize,
+    /// Largest leaf: 1 to 64 primitives, default 4. A node holding more is always split.
+    pub max_leaf_size: usize,
+    /// Cost of a traversal step relative to one primitive test (SAH constant), default 1.
+    pub traversal_cost: f32,
+}
+
+impl Default for BvhOptions {
+    fn default() -> Self {
+        Self {
+            bins: 16,
+            max_leaf_size: 4,
+            traversal_cost: 1.0,
+        }
+    }
+}
+
+impl BvhOptions {
+    fn validate(&self) -> Result<(), AccelError> {
+        if !(2..=MAX_BINS).contains(&self.bins) {
+            return Err(AccelError::InvalidOption {
+                option: "bins",
+                value: self.bins.to_string(),
+                expected: "2 to 32",
+            });
+        }
+        if !(1..=64).contains(&self.max_leaf_size) {
+            return Err(AccelError::InvalidOption {
+                option: "max_leaf_size",
+                value: self.max_leaf_size.to_string(),
+                expected: "1 to 64",
+            });
+        }
+        if !(self.traversal_cost.is_finite() && self.traversal_cost >= 0.0) {
+            return Err(AccelError::InvalidOption {
+                option: "traversal_cost",
+                value: self.traversal_cost.to_string(),
+                expected: "finite and >= 0",
+            });
+        }
+        Ok(())
+    }
+}
+
+/// A node of the flat array: 32 bytes.
+#[derive(Clone, Copy, Debug)]
+#[repr(C)]
+pub(crate) struct Node {
+    pub(crate) bounds: Bounds3,
+    /// Leaf: index of the first primitive reference. Interior: index of the second child.
+    pub(crate) offset: u32,
+    /// Primitive count (0 for an interior node).
+    pub(crate) count: u16,
+    /// Split axis of an interior node.
+    pub(crate) axis: u8,
+    pad: u8,
+}
+
+/// A binary BVH over primitives `P`.
+#[derive(Debug)]
+pub struct Bvh<P: Primitives> {
+    prims: P,
+    pub(crate) nodes: Vec<Node>,
+    /// Primitive indices in leaf order.
+    pub(crate) refs: Vec<u32>,
+    /// Primitive data in leaf order, beside `refs`.
+    pub(crate) leaves: Vec<P::Leaf>,
+    stats: BuildStats,
+}
+
+/// The tree before flattening.
+pub(crate) enum BuildNode {
+    Leaf {
+        bounds: Bounds3,
+        start: usize,
+        count: usize,
+    },
+    Interior {
+        bounds: Bounds3,
+        axis: u8,
+        children: Box<[BuildNode; 2]>,
+    },
+}
+
+impl BuildNode {
+    pub(crate) fn bounds(&self) -> Bounds3 {
+        match self {
+            BuildNode::Leaf { bounds, .. } | BuildNode::Interior { bounds, .. } => *bounds,
+        }
+    }
+}
+
+/// Per-primitive data of the build, permuted in place into leaf order.
+#[derive(Clone, Copy)]
+pub(crate) struct BuildPrim {
+    bounds: Bounds3,
+    centroid: Point3,
+    id: u32,
+}
+
+/// Largest supported bin count.
+const MAX_BINS: usize = 32;
+
+#[derive(Clone, Copy)]
+struct Bin {
+    bounds: Bounds3,
+    count: u32,
+}
+
+const EMPTY_BIN: Bin = Bin {
+    bounds: Bounds3::EMPTY,
+    count: 0,
+};
+
+/// A chosen split: the axis and the first bin of the right side.
+#[derive(Clone, Copy)]
+struct Split {
+    axis: usize,
+    bin: usize,
+    cost: f32,
+}
+
+struct Builder {
+    opts: BvhOptions,
+}
+
+/// Bounds and centroid bounds of a range of build primitives.
+fn range_bounds(prims: &[BuildPrim]) -> (Bounds3, Bounds3) {
+    let mut b = Bounds3::EMPTY;
+    let mut c = Bounds3::EMPTY;
+    for p in prims {
+        b = b.union(p.bounds);
+        c = c.union_point(p.centroid);
+    }
+    (b, c)
+}
+
+impl Builder {
+    fn leaf(start: usize, count: usize, bounds: Bounds3) -> BuildNode {
+        BuildNode::Leaf {
+            bounds,
+            start,
+            count,
+        }
+    }
+
+    /// Builds the subtree over `prims` (whose first element sits at `start` in the full
+    /// array), given their bounds and centroid bounds.
+    fn build(
+        &self,
+        prims: &mut [BuildPrim],
+        start: usize,
+        depth: usize,
+        bounds: Bounds3,
+        cbounds: Bounds3,
+    ) -> BuildNode {
+        let n = prims.len();
+        // Small enough for a leaf: splitting a handful of primitives gains less than the
+        // binning costs (Embree makes the same cut).
+        if n <= self.opts.max_leaf_size.min(4) {
+            return Self::leaf(start, n, bounds);
+        }
+        let split = if depth < MAX_SAH_DEPTH {
+            self.find_split(prims, cbounds)
+        } else {
+            None
+        };
+        let mut parts = None;
+        if let Some(split) = split {
+            let area = half_area(bounds);
+            let split_cost = if area > 0.0 {
+                self.opts.traversal_cost + split.cost / area
+            } else {
+                self.opts.traversal_cost + n as f32
+            };
+            if n <= self.opts.max_leaf_size && split_cost >= n as f32 {
+                return Self::leaf(start, n, bounds);
+            }
+            parts = partition_by_bin(prims, cbounds, split, self.opts.bins);
+        }
+        let (mid, lb, lc, rb, rc) = match parts {
+            Some(p) => p,
+            None if n <= self.opts.max_leaf_size => return Self::leaf(start, n, bounds),
+            None => median_split(prims, cbounds),
+        };
+        let axis = cbounds.diagonal().max_dimension() as u8;
+        let (left, right) = prims.split_at_mut(mid);
+        let (l, r) = if n > PARALLEL_THRESHOLD {
+            rayon::join(
+                || self.build(left, start, depth + 1, lb, lc),
+                || self.build(right, start + mid, depth + 1, rb, rc),
+            )
+        } else {
+            (
+                self.build(left, start, depth + 1, lb, lc),
+                self.build(right, start + mid, depth + 1, rb, rc),
+            )
+        };
+        BuildNode::Interior {
+            bounds,
+            axis,
+            children: Box::new([l, r]),
+        }
+    }
+
+    /// The cheapest binned SAH split over all three axes (one pass bins all of them), or
+    /// `None` when the centroids cannot be separated.
+    #[inline(never)]
+    fn find_split(&self, prims: &[BuildPrim], cbounds: Bounds3) -> Option<Split> {
+        let nb = self.opts.bins;
+        let ext = cbounds.diagonal();
+        let mut bins = [[EMPTY_BIN; MAX_BINS]; 3];
+        let mut scale = [0.0f32; 3];
+        for axis in 0..3 {
+            if ext[axis] > 0.0 {
+                scale[axis] = nb as f32 / ext[axis];
+            }
+        }
+        if scale == [0.0; 3] {
+            return None;
+        }
+        let lo = cbounds.min;
+        for p in prims {
+            for axis in 0..3 {
+                let b = bin_index(p.centroid[axis], lo[axis], scale[axis], nb);
+                let bin = &mut bins[axis][b];
+                bin.bounds = bin.bounds.union(p.bounds);
+                bin.count += 1;
+            }
+        }
+        let mut best: Option<Split> = None;
+        let mut right_area = [0.0f32; MAX_BINS];
+        let mut right_count = [0u32; MAX_BINS];
+        for axis in 0..3 {
+            if scale[axis] == 0.0 {
+                continue;
+            }
+            let bins = &bins[axis];
+            // Sweep from the right: area and count of bins b.. for each b.
+            let mut acc = Bounds3::EMPTY;
+            let mut cnt = 0;
+            for b in (1..nb).rev() {
+                acc = acc.union(bins[b].bounds);
+                cnt += bins[b].count;
+                right_area[b] = half_area(acc);
+                right_count[b] = cnt;
+            }
+            // Sweep from the left: a split before bin b puts bins ..b on the left.
+            let mut acc = Bounds3::EMPTY;
+            let mut cnt = 0;
+            for b in 1..nb {
+                acc = acc.union(bins[b - 1].bounds);
+                cnt += bins[b - 1].count;
+                if cnt == 0 || right_count[b] == 0 {
+                    continue;
+                }
+                let cost = half_area(acc) * cnt as f32 + right_area[b] * right_count[b] as f32;
+                if best.is_none_or(|s| cost < s.cost) {
+                    best = Some(Split { axis, bin: b, cost });
+                }
+            }
+        }
+        best
+    }
+}
+
+type Parts = (usize, Bounds3, Bounds3, Bounds3, Bounds3);
+
+/// Partitions by the split's bin, computing both sides' bounds on the way; `None` if one
+/// side would be empty.
+fn partition_by_bin(
+    prims: &mut [BuildPrim],
+    cbounds: Bounds3,
+    split: Split,
+    nb: usize,
+) -> Option<Parts> {
+    let axis = split.axis;
+    let lo = cbounds.min[axis];
+    let scale = nb as f32 / cbounds.diagonal()[axis];
+    let (mut lb, mut lc, mut rb, mut rc) = (
+        Bounds3::EMPTY,
+        Bounds3::EMPTY,
+        Bounds3::EMPTY,
+        Bounds3::EMPTY,
+    );
+    let mut i = 0;
+    for j in 0..prims.len() {
+        let p = prims[j];
+        if bin_index(p.centroid[axis], lo, scale, nb) < split.bin {
+            lb = lb.union(p.bounds);
+            lc = lc.union_point(p.centroid);
+            prims.swap(i, j);
+            i += 1;
+        } else {
+            rb = rb.union(p.bounds);
+            rc = rc.union_point(p.centroid);
+        }
+    }
+    (i > 0 && i < prims.len()).then_some((i, lb, lc, rb, rc))
+}
+
+/// Splits at the median of the range along the centroid bounds' longest axis (in index order
+/// when all centroids coincide): O(n) by selection.
+fn median_split(prims: &mut [BuildPrim], cbounds: Bounds3) -> Parts {
+    let mid = prims.len() / 2;
+    let axis = cbounds.diagonal().max_dimension();
+    if cbounds.diagonal()[axis] > 0.0 {
+        prims.select_nth_unstable_by(mid, |a, b| a.centroid[axis].total_cmp(&b.centroid[axis]));
+    }
+    let (l, r) = prims.split_at(mid);
+    let (lb, lc) = range_bounds(l);
+    let (rb, rc) = range_bounds(r);
+    (mid, lb, lc, rb, rc)
+}
+
+#[inline]
+fn bin_index(c: f32, lo: f32, scale: f32, nb: usize) -> usize {
+    let b = ((c - lo) * scale) as usize; // saturating: negative and NaN give 0
+    b.min(nb - 1)
+}
+
+/// Half the surface area (the SAH needs only ratios); 0 for an empty box.
+#[inline]
+pub(crate) fn half_area(b: Bounds3) -> f32 {
+    if b.is_empty() {
+        return 0.0;
+    }
+    let d = b.diagonal();
+    d.x * d.y + d.y * d.z + d.z * d.x
+}
+
+/// The build tree over the hittable primitives and their ids in leaf order.
+pub(crate) fn build_tree<P: Primitives>(
+    prims: &P,
+    opts: &BvhOptions,
+) -> Result<(Option<BuildNode>, Vec<u32>), AccelError> {
+    opts.validate()?;
+    let n = prims.len();
+    if u32::try_from(n).is_err() {
+        return Err(AccelError::TooManyPrimitives { count: n });
+    }
+    use rayon::prelude::*;
+    let mut data: Vec<BuildPrim> = (0..n)
+        .into_par_iter()
+        .with_min_len(4096)
+        .filter_map(|i| {
+            is_hittable(prims, i).then(|| {
+                let bounds = prims.bounds(i);
+                BuildPrim {
+                    bounds,
+                    centroid: bounds.centroid(),
+                    id: i as u32,
+                }
+            })
+        })
+        .collect();
+    if data.is_empty() {
+        return Ok((None, Vec::new()));
+    }
+    let (bounds, cbounds) = data.par_chunks(16384).map(range_bounds).reduce(
+        || (Bounds3::EMPTY, Bounds3::EMPTY),
+        |a, b| (a.0.union(b.0), a.1.union(b.1)),
+    );
+    let builder = Builder { opts: *opts };
+    let root = builder.build(&mut data, 0, 0, bounds, cbounds);
+    let ids = data.iter().map(|p| p.id).collect();
+    Ok((Some(root), ids))
+}
+
+/// The leaf data of `ids`, in order (in parallel).
+pub(crate) fn gather_leaves<P: Primitives>(prims: &P, ids: &[u32]) -> Vec<P::Leaf> {
+    use rayon::prelude::*;
+    ids.par_iter()
+        .with_min_len(4096)
+        .map(|&i| prims.leaf(i as usize))
+        .collect()
+}
+
+/// Flattens depth-first; returns the nodes and fills `stats`' shape fields.
+fn flatten(root: &BuildNode, stats: &mut BuildStats) -> Vec<Node> {
+    let mut nodes: Vec<Node> = Vec::new();
+    // Explicit stack: (node, depth, index of the parent to patch with this node's index).
+    let mut stack: Vec<(&BuildNode, usize, Option<usize>)> = vec![(root, 0, None)];
+    while let Some((node, depth, patch)) = stack.pop() {
+        let index = nodes.len();
+        if let Some(p) = patch {
+            nodes[p].offset = index as u32;
+        }
+        stats.max_depth = stats.max_depth.max(depth);
+        match node {
+            BuildNode::Leaf {
+                bounds,
+                start,
+                count,
+            } => {
+                stats.leaves += 1;
+                stats.max_leaf_size = stats.max_leaf_size.max(*count);
+                nodes.push(Node {
+                    bounds: *bounds,
+                    offset: *start as u32,
+                    count: *count as u16,
+                    axis: 0,
+                    pad: 0,
+                });
+            }
+            BuildNode::Interior {
+                bounds,
+                axis,
+                children,
+            } => {
+                nodes.push(Node {
+                    bounds: *bounds,
+                    offset: 0,
+                    count: 0,
+                    axis: *axis,
+                    pad: 0,
+                });
+                // Second child patched when reached; first child follows immediately.
+                stack.push((&children[1], depth + 1, Some(index)));
+                stack.push((&children[0], depth + 1, None));
+            }
+        }
+    }
+    stats.nodes = nodes.len();
+    nodes
+}
+
+impl<P: Primitives> Bvh<P> {
+    /// Builds a BVH over `prims` with default options.
+    ///
+    /// # Errors
+    /// Only for more than `u32::MAX` primitives.
+    pub fn build(prims: P) -> Result<Self, AccelError> {
+        Self::build_with(prims, &BvhOptions::default())
+    }
+
+    /// Builds a BVH over `prims`.
+    ///
+    /// # Errors
+    /// [`AccelError::InvalidOption`] for options out of range; too many primitives.
+    pub fn build_with(prims: P, opts: &BvhOptions) -> Result<Self, AccelError> {
+        let (built, build_time) = timed(|| -> Result<_, AccelError> {
+            let (root, refs) = build_tree(&prims, opts)?;
+            let mut stats = BuildStats {
+                primitives: refs.len(),
+                references: refs.len(),
+                ..BuildStats::default()
+            };
+            let nodes = root.map_or_else(Vec::new, |r| flatten(&r, &mut stats));
+            Ok((nodes, refs, stats))
+        });
+        let (nodes, refs, mut stats) = built?;
+        let (leaves, gather_time) = timed(|| gather_leaves(&prims, &refs));
+        stats.build_time = build_time + gather_time;
+        stats.memory_bytes = nodes.capacity() * size_of::<Node>()
+            + refs.capacity() * 4
+            + leaves.capacity() * size_of::<P::Leaf>();
+        Ok(Self {
+            prims,
+            nodes,
+            refs,
+            leaves,
+            stats,
+        })
+    }
+
+    /// The primitives.
+    pub fn primitives(&self) -> &P {
+        &self.prims
+    }
+
+    fn traverse(&self, query: &RayQuery, any: bool) -> Option<Hit> {
+        if self.nodes.is_empty() {
+            return None;
+        }
+        let ray = prepare(query)?;
+        let slab = SlabRay::new(&ray);
+        let t_min = query.t_min;
+        let mut t_max = query.t_max;
+        let mut best = None;
+        let mut stack = [0u32; STACK_SIZE];
+        let mut sp = 0;
+        let mut current = 0usize;
+        loop {
+            let node = &self.nodes[current];
+            if slab.intersect(&node.bounds, t_min, t_max).is_some() {
+                if node.count > 0 {
+                    let range = node.offset as usize..node.offset as usize + node.count as usize;
+                    for (leaf, &r) in self.leaves[range.clone()].iter().zip(&self.refs[range]) {
+                        if let Some(h) = self.prims.intersect_leaf(leaf, &ray, t_min, t_max) {
+                            t_max = h.t;
+                            best = Some(h.on(r));
+                            if any {
+                                return best;
+                            }
+                        }
+                    }
+                } else {
+                    // Visit the child on the ray's side of the split first.
+                    let (near, far) = if slab.neg[node.axis as usize] == 1 {
+                        (node.offset as usize, current + 1)
+                    } else {
+                        (current + 1, node.offset as usize)
+                    };
+                    stack[sp] = far as u32;
+                    sp += 1;
+                    current = near;
+                    continue;
+                }
+            }
+            if sp == 0 {
+                break;
+            }
+            sp -= 1;
+            current = stack[sp] as usize;
+        }
+        best
+    }
+}
+
+impl<P: Primitives> Accel for Bvh<P> {
+    fn closest_hit(&self, query: &RayQuery) -> Option<Hit> {
+        self.traverse(query, false)
+    }
+
+    fn any_hit(&self, query: &RayQuery) -> Option<Hit> {
+        self.traverse(query, true)
+    }
+
+    fn stats(&self) -> &BuildStats {
+        &self.stats
+    }
+}
+
+/// Squared distance from `p` to the box (0 inside).
+#[inline]
+fn box_distance_squared(b: &Bounds3, p: Point3) -> f32 {
+    let mut d2 = 0.0;
+    for axis in 0..3 {
+        let v = p[axis];
+        let d = if v < b.min[axis] {
+            b.min[axis] - v
+        } else if v > b.max[axis] {
+            v - b.max[axis]
+        } else {
+            0.0
+        };
+        d2 += d * d;
+    }
+    d2
+}
+
+impl Bvh<Triangles<'_>> {
+    /// The nearest surface point to `p` within `max_distance` (inclusive): the point, its
+    /// triangle, barycentrics and distance; `None` if no triangle is that close, or for a
+    /// non-finite `p` or a negative or NaN `max_distance`. Nearest child first with pruning
+    /// by the best distance so far: O(log n) for points near the surface.
+    #[must_use]
+    pub fn closest_point(&self, p: Point3, max_distance: f32) -> Option<PointHit> {
+        if self.nodes.is_empty() || !p.is_finite() || !(max_distance >= 0.0) {
+            return None;
+        }
+        let mut best: Option<PointHit> = None;
+        let mut best_d2 = if max_distance.is_infinite() {
+            f32::INFINITY
+        } else {
+            max_distance * max_distance
+        };
+        let mut stack = [0u32; STACK_SIZE];
+        let mut sp = 0;
+        let mut current = 0usize;
+        loop {
+            let node = &self.nodes[current];
+            if box_distance_squared(&node.bounds, p) <= best_d2 {
+                if node.count > 0 {
+                    let start = node.offset as usize;
+                    for (&[a, b, c], &r) in self.leaves[start..start + node.count as usize]
+                        .iter()
+                        .zip(&self.refs[start..])
+                    {
+                        if let Some((q, bary)) = closest_point_on_triangle(p, a, b, c) {
+                            let d2 = q.distance_squared(p);
+                            if d2 <= best_d2 {
+                                best_d2 = d2;
+                                best = Some(PointHit {
+                                    point: q,
+                                    prim: r,
+                                    u: bary[1],
+                                    v: bary[2],
+                                    distance: d2.sqrt(),
+                                });
+                            }
+                        }
+                    }
+                } else {
+                    let (a, b) = (current + 1, node.offset as usize);
+                    let da = box_distance_squared(&self.nodes[a].bounds, p);
+                    let db = box_distance_squared(&self.nodes[b].bounds, p);
+                    let (near, far) = if da <= db { (a, b) } else { (b, a) };
+                    stack[sp] = far as u32;
+                    sp += 1;
+                    current = near;
+                    continue;
+                }
+            }
+            if sp == 0 {
+                break;
+            }
+            sp -= 1;
+            current = stack[sp] as usize;
+        }
+        best
+    }
+}
