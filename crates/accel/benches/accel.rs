@@ -73,9 +73,11 @@ fn bench(c: &mut Criterion) {
     let mut g = c.benchmark_group("build");
     g.sample_size(10);
     g.bench_function("bvh", |b| b.iter(|| Bvh::build(tris).unwrap()));
+    g.bench_function("wide-bvh", |b| b.iter(|| WideBvh::build(tris).unwrap()));
     g.finish();
 
     let bvh = Bvh::build(tris).unwrap();
+    let wide = WideBvh::build(tris).unwrap();
     for (name, rays) in [
         ("camera", camera_rays(512)),
         ("random", random_rays(1 << 18)),
@@ -83,10 +85,18 @@ fn bench(c: &mut Criterion) {
         let mut g = c.benchmark_group(format!("closest_hit/{name}"));
         g.sample_size(10);
         g.throughput(Throughput::Elements(rays.len() as u64));
-        g.bench_function("bvh/1-thread", |b| {
-            b.iter(|| rays.iter().filter(|q| bvh.closest_hit(q).is_some()).count())
-        });
-        g.bench_function("bvh/all-threads", |b| b.iter(|| bvh.closest_hits(&rays)));
+        for (accel_name, accel) in [("bvh", &bvh as &dyn Accel), ("wide-bvh", &wide)] {
+            g.bench_function(format!("{accel_name}/1-thread"), |b| {
+                b.iter(|| {
+                    rays.iter()
+                        .filter(|q| accel.closest_hit(q).is_some())
+                        .count()
+                });
+            });
+            g.bench_function(format!("{accel_name}/all-threads"), |b| {
+                b.iter(|| accel.closest_hits(&rays));
+            });
+        }
         g.finish();
     }
 }
