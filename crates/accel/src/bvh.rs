@@ -129,12 +129,110 @@ impl BuildNode {
     }
 }
 
-/// Per-primitive data of the build, permuted in place into leaf order.
-#[derive(Clone, Copy)]
+/// A box as two 4-lane arrays (lane 3 unused), so that unions compile to `minps`/`maxps`.
+#[derive(Clone, Copy, Debug)]
+#[repr(C, align(16))]
+struct Box4 {
+    lo: [f32; 4],
+    hi: [f32; 4],
+}
+
+impl Box4 {
+    const EMPTY: Box4 = Box4 {
+        lo: [f32::INFINITY; 4],
+        hi: [f32::NEG_INFINITY; 4],
+    };
+
+    #[inline(always)]
+    fn union(self, o: Box4) -> Box4 {
+        let mut r = self;
+        for l in 0..4 {
+            r.lo[l] = if o.lo[l] < r.lo[l] { o.lo[l] } else { r.lo[l] };
+            r.hi[l] = if o.hi[l] > r.hi[l] { o.hi[l] } else { r.hi[l] };
+        }
+        r
+    }
+
+    #[inline(always)]
+    fn union_point(self, p: [f32; 4]) -> Box4 {
+        self.union(Box4 { lo: p, hi: p })
+    }
+
+    fn extent(&self, axis: usize) -> f32 {
+        self.hi[axis] - self.lo[axis]
+    }
+
+    fn max_dimension(&self) -> usize {
+        let (x, y, z) = (self.extent(0), self.extent(1), self.extent(2));
+        if x >= y && x >= z {
+            0
+        } else if y >= z {
+            1
+        } else {
+            2
+        }
+    }
+
+    /// Half the surface area; 0 for an empty box.
+    #[inline(always)]
+    fn half_area(&self) -> f32 {
+        let (x, y, z) = (self.extent(0), self.extent(1), self.extent(2));
+        if !(x >= 0.0 && y >= 0.0 && z >= 0.0) {
+            return 0.0;
+        }
+        x * y + y * z + z * x
+    }
+
+    fn to_bounds(self) -> Bounds3 {
+        Bounds3 {
+            min: Point3::new(self.lo[0], self.lo[1], self.lo[2]),
+            max: Point3::new(self.hi[0], self.hi[1], self.hi[2]),
+        }
+    }
+}
+
+/// Per-primitive data of the build, 32 bytes, permuted in place into leaf order: the
+/// primitive's box and its index.
+#[derive(Clone, Copy, Debug)]
+#[repr(C, align(16))]
 pub(crate) struct BuildPrim {
-    bounds: Bounds3,
-    centroid: Point3,
+    lo: [f32; 3],
     id: u32,
+    hi: [f32; 4],
+}
+
+impl BuildPrim {
+    fn new(bounds: Bounds3, id: u32) -> Self {
+        Self {
+            lo: [bounds.min.x, bounds.min.y, bounds.min.z],
+            id,
+            hi: [bounds.max.x, bounds.max.y, bounds.max.z, 0.0],
+        }
+    }
+
+    fn id(&self) -> u32 {
+        self.id
+    }
+
+    /// The box as lanes (the fourth is zero).
+    #[inline(always)]
+    fn bounds(&self) -> Box4 {
+        Box4 {
+            lo: [self.lo[0], self.lo[1], self.lo[2], 0.0],
+            hi: self.hi,
+        }
+    }
+
+    /// Twice the box centre: the builder works in doubled coordinates, saving a multiply.
+    #[inline(always)]
+    fn centroid2(&self) -> [f32; 4] {
+        [
+            self.lo[0] + self.hi[0],
+            self.lo[1] + self.hi[1],
+            self.lo[2] + self.hi[2],
+            0.0,
+        ]
+    }
 }
 
 /// Largest supported bin count.
@@ -142,12 +240,12 @@ const MAX_BINS: usize = 32;
 
 #[derive(Clone, Copy)]
 struct Bin {
-    bounds: Bounds3,
+    b: Box4,
     count: u32,
 }
 
 const EMPTY_BIN: Bin = Bin {
-    bounds: Bounds3::EMPTY,
+    b: Box4::EMPTY,
     count: 0,
 };
 
@@ -163,21 +261,28 @@ struct Builder {
     opts: BvhOptions,
 }
 
-/// Bounds and centroid bounds of a range of build primitives.
-fn range_bounds(prims: &[BuildPrim]) -> (Bounds3, Bounds3) {
-    let mut b = Bounds3::EMPTY;
-    let mut c = Bounds3::EMPTY;
+/// Bounds and (doubled) centroid bounds of a range of build primitives.
+fn range_bounds(prims: &[BuildPrim]) -> (Box4, Box4) {
+    let mut b = Box4::EMPTY;
+    let mut c = Box4::EMPTY;
     for p in prims {
-        b = b.union(p.bounds);
-        c = c.union_point(p.centroid);
+        b = b.union(p.bounds());
+        c = c.union_point(p.centroid2());
     }
     (b, c)
 }
 
+/// Bin of a (doubled) centroid coordinate.
+#[inline(always)]
+fn bin_index(c: f32, lo: f32, scale: f32, nb: usize) -> usize {
+    let b = ((c - lo) * scale) as usize; // saturating: negative and NaN give 0
+    b.min(nb - 1)
+}
+
 impl Builder {
-    fn leaf(start: usize, count: usize, bounds: Bounds3) -> BuildNode {
+    fn leaf(start: usize, count: usize, bounds: Box4) -> BuildNode {
         BuildNode::Leaf {
-            bounds,
+            bounds: bounds.to_bounds(),
             start,
             count,
         }
@@ -190,8 +295,8 @@ impl Builder {
         prims: &mut [BuildPrim],
         start: usize,
         depth: usize,
-        bounds: Bounds3,
-        cbounds: Bounds3,
+        bounds: Box4,
+        cbounds: Box4,
     ) -> BuildNode {
         let n = prims.len();
         // Small enough for a leaf: splitting a handful of primitives gains less than the
@@ -200,13 +305,13 @@ impl Builder {
             return Self::leaf(start, n, bounds);
         }
         let split = if depth < MAX_SAH_DEPTH {
-            self.find_split(prims, cbounds)
+            self.find_split(prims, &cbounds)
         } else {
             None
         };
         let mut parts = None;
         if let Some(split) = split {
-            let area = half_area(bounds);
+            let area = bounds.half_area();
             let split_cost = if area > 0.0 {
                 self.opts.traversal_cost + split.cost / area
             } else {
@@ -215,14 +320,14 @@ impl Builder {
             if n <= self.opts.max_leaf_size && split_cost >= n as f32 {
                 return Self::leaf(start, n, bounds);
             }
-            parts = partition_by_bin(prims, cbounds, split, self.opts.bins);
+            parts = partition_by_bin(prims, &cbounds, split, self.opts.bins);
         }
         let (mid, lb, lc, rb, rc) = match parts {
             Some(p) => p,
             None if n <= self.opts.max_leaf_size => return Self::leaf(start, n, bounds),
-            None => median_split(prims, cbounds),
+            None => median_split(prims, &cbounds),
         };
-        let axis = cbounds.diagonal().max_dimension() as u8;
+        let axis = cbounds.max_dimension() as u8;
         let (left, right) = prims.split_at_mut(mid);
         let (l, r) = if n > PARALLEL_THRESHOLD {
             rayon::join(
@@ -236,7 +341,7 @@ impl Builder {
             )
         };
         BuildNode::Interior {
-            bounds,
+            bounds: bounds.to_bounds(),
             axis,
             children: Box::new([l, r]),
         }
@@ -245,26 +350,45 @@ impl Builder {
     /// The cheapest binned SAH split over all three axes (one pass bins all of them), or
     /// `None` when the centroids cannot be separated.
     #[inline(never)]
-    fn find_split(&self, prims: &[BuildPrim], cbounds: Bounds3) -> Option<Split> {
+    fn find_split(&self, prims: &[BuildPrim], cbounds: &Box4) -> Option<Split> {
         let nb = self.opts.bins;
-        let ext = cbounds.diagonal();
-        let mut bins = [[EMPTY_BIN; MAX_BINS]; 3];
+        // Two sets of bins, for even and odd primitives: neighbouring primitives often land
+        // in the same bin, and one set would chain every update through memory.
+        let mut bins2 = [[[EMPTY_BIN; MAX_BINS]; 3]; 2];
         let mut scale = [0.0f32; 3];
-        for axis in 0..3 {
-            if ext[axis] > 0.0 {
-                scale[axis] = nb as f32 / ext[axis];
+        for (axis, s) in scale.iter_mut().enumerate() {
+            let ext = cbounds.extent(axis);
+            if ext > 0.0 {
+                *s = nb as f32 / ext;
             }
         }
         if scale == [0.0; 3] {
             return None;
         }
-        let lo = cbounds.min;
-        for p in prims {
+        let lo = cbounds.lo;
+        let mut add = |set: usize, p: &BuildPrim| {
+            let c = p.centroid2();
+            let pb = p.bounds();
             for axis in 0..3 {
-                let b = bin_index(p.centroid[axis], lo[axis], scale[axis], nb);
-                let bin = &mut bins[axis][b];
-                bin.bounds = bin.bounds.union(p.bounds);
+                let bin = &mut bins2[set][axis][bin_index(c[axis], lo[axis], scale[axis], nb)];
+                bin.b = bin.b.union(pb);
                 bin.count += 1;
+            }
+        };
+        let mut pairs = prims.chunks_exact(2);
+        for pair in &mut pairs {
+            add(0, &pair[0]);
+            add(1, &pair[1]);
+        }
+        for p in pairs.remainder() {
+            add(0, p);
+        }
+        let mut bins = bins2[0];
+        for axis in 0..3 {
+            for b in 0..nb {
+                let o = bins2[1][axis][b];
+                bins[axis][b].b = bins[axis][b].b.union(o.b);
+                bins[axis][b].count += o.count;
             }
         }
         let mut best: Option<Split> = None;
@@ -276,24 +400,24 @@ impl Builder {
             }
             let bins = &bins[axis];
             // Sweep from the right: area and count of bins b.. for each b.
-            let mut acc = Bounds3::EMPTY;
+            let mut acc = Box4::EMPTY;
             let mut cnt = 0;
             for b in (1..nb).rev() {
-                acc = acc.union(bins[b].bounds);
+                acc = acc.union(bins[b].b);
                 cnt += bins[b].count;
-                right_area[b] = half_area(acc);
+                right_area[b] = acc.half_area();
                 right_count[b] = cnt;
             }
             // Sweep from the left: a split before bin b puts bins ..b on the left.
-            let mut acc = Bounds3::EMPTY;
+            let mut acc = Box4::EMPTY;
             let mut cnt = 0;
             for b in 1..nb {
-                acc = acc.union(bins[b - 1].bounds);
+                acc = acc.union(bins[b - 1].b);
                 cnt += bins[b - 1].count;
                 if cnt == 0 || right_count[b] == 0 {
                     continue;
                 }
-                let cost = half_area(acc) * cnt as f32 + right_area[b] * right_count[b] as f32;
+                let cost = acc.half_area() * cnt as f32 + right_area[b] * right_count[b] as f32;
                 if best.is_none_or(|s| cost < s.cost) {
                     best = Some(Split { axis, bin: b, cost });
                 }
@@ -303,36 +427,32 @@ impl Builder {
     }
 }
 
-type Parts = (usize, Bounds3, Bounds3, Bounds3, Bounds3);
+type Parts = (usize, Box4, Box4, Box4, Box4);
 
 /// Partitions by the split's bin, computing both sides' bounds on the way; `None` if one
 /// side would be empty.
 fn partition_by_bin(
     prims: &mut [BuildPrim],
-    cbounds: Bounds3,
+    cbounds: &Box4,
     split: Split,
     nb: usize,
 ) -> Option<Parts> {
     let axis = split.axis;
-    let lo = cbounds.min[axis];
-    let scale = nb as f32 / cbounds.diagonal()[axis];
-    let (mut lb, mut lc, mut rb, mut rc) = (
-        Bounds3::EMPTY,
-        Bounds3::EMPTY,
-        Bounds3::EMPTY,
-        Bounds3::EMPTY,
-    );
+    let lo = cbounds.lo[axis];
+    let scale = nb as f32 / cbounds.extent(axis);
+    let (mut lb, mut lc, mut rb, mut rc) = (Box4::EMPTY, Box4::EMPTY, Box4::EMPTY, Box4::EMPTY);
     let mut i = 0;
     for j in 0..prims.len() {
         let p = prims[j];
-        if bin_index(p.centroid[axis], lo, scale, nb) < split.bin {
-            lb = lb.union(p.bounds);
-            lc = lc.union_point(p.centroid);
+        let c = p.centroid2();
+        if bin_index(c[axis], lo, scale, nb) < split.bin {
+            lb = lb.union(p.bounds());
+            lc = lc.union_point(c);
             prims.swap(i, j);
             i += 1;
         } else {
-            rb = rb.union(p.bounds);
-            rc = rc.union_point(p.centroid);
+            rb = rb.union(p.bounds());
+            rc = rc.union_point(c);
         }
     }
     (i > 0 && i < prims.len()).then_some((i, lb, lc, rb, rc))
@@ -340,22 +460,18 @@ fn partition_by_bin(
 
 /// Splits at the median of the range along the centroid bounds' longest axis (in index order
 /// when all centroids coincide): O(n) by selection.
-fn median_split(prims: &mut [BuildPrim], cbounds: Bounds3) -> Parts {
+fn median_split(prims: &mut [BuildPrim], cbounds: &Box4) -> Parts {
     let mid = prims.len() / 2;
-    let axis = cbounds.diagonal().max_dimension();
-    if cbounds.diagonal()[axis] > 0.0 {
-        prims.select_nth_unstable_by(mid, |a, b| a.centroid[axis].total_cmp(&b.centroid[axis]));
+    let axis = cbounds.max_dimension();
+    if cbounds.extent(axis) > 0.0 {
+        prims.select_nth_unstable_by(mid, |a, b| {
+            a.centroid2()[axis].total_cmp(&b.centroid2()[axis])
+        });
     }
     let (l, r) = prims.split_at(mid);
     let (lb, lc) = range_bounds(l);
     let (rb, rc) = range_bounds(r);
     (mid, lb, lc, rb, rc)
-}
-
-#[inline]
-fn bin_index(c: f32, lo: f32, scale: f32, nb: usize) -> usize {
-    let b = ((c - lo) * scale) as usize; // saturating: negative and NaN give 0
-    b.min(nb - 1)
 }
 
 /// Half the surface area (the SAH needs only ratios); 0 for an empty box.
@@ -383,26 +499,19 @@ pub(crate) fn build_tree<P: Primitives>(
         .into_par_iter()
         .with_min_len(4096)
         .filter_map(|i| {
-            is_hittable(prims, i).then(|| {
-                let bounds = prims.bounds(i);
-                BuildPrim {
-                    bounds,
-                    centroid: bounds.centroid(),
-                    id: i as u32,
-                }
-            })
+            is_hittable(prims, i).then(|| BuildPrim::new(prims.bounds(i), i as u32))
         })
         .collect();
     if data.is_empty() {
         return Ok((None, Vec::new()));
     }
     let (bounds, cbounds) = data.par_chunks(16384).map(range_bounds).reduce(
-        || (Bounds3::EMPTY, Bounds3::EMPTY),
+        || (Box4::EMPTY, Box4::EMPTY),
         |a, b| (a.0.union(b.0), a.1.union(b.1)),
     );
     let builder = Builder { opts: *opts };
     let root = builder.build(&mut data, 0, 0, bounds, cbounds);
-    let ids = data.iter().map(|p| p.id).collect();
+    let ids = data.iter().map(BuildPrim::id).collect();
     Ok((Some(root), ids))
 }
 
