@@ -232,7 +232,7 @@ pub fn read_mesh_with(path: &Path, options: &MeshReadOptions) -> Result<MeshFile
             }
         })?,
     };
-    let bytes = read_input(path)?;
+    let bytes = read_input(path).map_err(|e| e.into_read_error(path))?;
     let mut file = parse_mesh(&bytes, format, path)?;
     drop(bytes);
     if format == MeshFormat::Obj {
@@ -467,7 +467,7 @@ pub fn parse_mesh(bytes: &[u8], format: MeshFormat, name: &Path) -> Result<MeshF
 }
 
 /// A file's bytes: memory-mapped when large, read into memory when small.
-enum Bytes {
+pub(crate) enum Bytes {
     Mapped(memmap2::Mmap),
     Owned(Vec<u8>),
 }
@@ -482,46 +482,62 @@ impl core::ops::Deref for Bytes {
     }
 }
 
-/// The bytes of the mesh file the caller named: a regular file (mapped when large) or a FIFO
-/// (read to its end); a folder, a device or a socket is an error.
-fn read_input(path: &Path) -> Result<Bytes, ReadError> {
-    let io_err = |source| ReadError::Io {
-        path: path.to_path_buf(),
-        source,
-    };
+/// Why [`read_input`] gave no bytes; each reader turns it into its own error type, which
+/// names the path.
+#[derive(Debug)]
+pub(crate) enum InputError {
+    /// Opening or reading failed.
+    Io(io::Error),
+    /// The path names a folder.
+    IsDirectory,
+    /// The path names a device or a socket ("a character device", ...).
+    NotAFile(&'static str),
+}
+
+impl InputError {
+    /// The mesh reader's error for this failure.
+    fn into_read_error(self, path: &Path) -> ReadError {
+        let path = path.to_path_buf();
+        match self {
+            InputError::Io(source) => ReadError::Io { path, source },
+            InputError::IsDirectory => ReadError::IsDirectory { path },
+            InputError::NotAFile(what) => ReadError::NotAFile { path, what },
+        }
+    }
+}
+
+/// The bytes of a file the caller named: a regular file (mapped when large) or a FIFO (read
+/// to its end); a folder, a device or a socket is an error. The mesh and array readers share
+/// it.
+pub(crate) fn read_input(path: &Path) -> Result<Bytes, InputError> {
     // Check before opening (opening some devices has effects; a FIFO is opened on purpose),
     // and again on the opened file, which may not be the one checked.
     if let Ok(meta) = std::fs::metadata(path) {
-        check_input_kind(path, &meta)?;
+        check_input_kind(&meta)?;
     }
-    let file = std::fs::File::open(path).map_err(io_err)?;
-    let meta = file.metadata().map_err(io_err)?;
-    check_input_kind(path, &meta)?;
+    let file = std::fs::File::open(path).map_err(InputError::Io)?;
+    let meta = file.metadata().map_err(InputError::Io)?;
+    check_input_kind(&meta)?;
     if meta.is_file() && meta.len() >= 1 << 20 {
         // SAFETY: the map is read-only and lives only while the file is parsed. Another
         // process truncating the file meanwhile could fault (SIGBUS); that is the accepted
-        // trade-off of mapping, as in ripgrep, for not copying large meshes into memory.
-        let map = unsafe { memmap2::Mmap::map(&file) }.map_err(io_err)?;
+        // trade-off of mapping, as in ripgrep, for not copying large files into memory.
+        let map = unsafe { memmap2::Mmap::map(&file) }.map_err(InputError::Io)?;
         Ok(Bytes::Mapped(map))
     } else {
         let mut v = Vec::with_capacity(usize::try_from(meta.len()).unwrap_or(0));
-        (&file).read_to_end(&mut v).map_err(io_err)?;
+        (&file).read_to_end(&mut v).map_err(InputError::Io)?;
         Ok(Bytes::Owned(v))
     }
 }
 
-/// Refuses a folder, a device or a socket as the mesh file to read.
-fn check_input_kind(path: &Path, meta: &std::fs::Metadata) -> Result<(), ReadError> {
+/// Refuses a folder, a device or a socket as a file to read.
+fn check_input_kind(meta: &std::fs::Metadata) -> Result<(), InputError> {
     if meta.is_dir() {
-        return Err(ReadError::IsDirectory {
-            path: path.to_path_buf(),
-        });
+        return Err(InputError::IsDirectory);
     }
     match special_kind(meta).filter(|&w| w != "a FIFO") {
-        Some(what) => Err(ReadError::NotAFile {
-            path: path.to_path_buf(),
-            what,
-        }),
+        Some(what) => Err(InputError::NotAFile(what)),
         None => Ok(()),
     }
 }
