@@ -4,6 +4,9 @@
 //!   [`MeshFile`] (the [`PolyMesh`](luxel_geometry::PolyMesh), its materials, and warnings);
 //!   the format modules [`obj`], [`mtl`] and [`ply`] parse and write bytes in memory.
 //! - Images: [`image`] writes and reads PNG (8-bit sRGB) and EXR (32-bit float, linear).
+//! - Arrays: [`npy`] reads and writes NumPy `.npy` arrays ([`NpyArray`]: a shape and C-order
+//!   elements of one of seven types), and [`npz`] the `.npz` archives of named arrays that
+//!   numpy's `savez` and `savez_compressed` write (reference data such as ray hits).
 //! - Output is atomic ([`write_atomic`]): a temporary file in the target folder, renamed
 //!   when complete, so an error or a kill never leaves a half-written file.
 //!
@@ -41,6 +44,8 @@ pub mod error;
 pub mod image;
 pub mod mesh_file;
 pub mod mtl;
+pub mod npy;
+pub mod npz;
 pub mod obj;
 pub mod ply;
 mod text;
@@ -52,6 +57,11 @@ pub use mesh_file::{
     MeshFormat, MeshReadOptions, MeshWriteOptions, ReadError,
 };
 pub use mtl::{read_mtl, MtlData, MtlError, MtlMaterial};
+pub use npy::{
+    parse_npy, read_npy_file, write_npy, write_npy_file, NpyArray, NpyData, NpyDtype, NpyError,
+    NpyReadError,
+};
+pub use npz::{parse_npz, read_npz_file, write_npz, write_npz_file, NpzError};
 pub use obj::{
     read_obj, read_obj_with, write_obj, ObjData, ObjError, ObjReadOptions, ObjWriteError,
 };
