@@ -3,11 +3,13 @@
 //! Each test takes a ray and an interval `[t_min, t_max]` (inclusive) and returns the hit's
 //! `t` with what the shape needs to reconstruct the surface; none panics on any input.
 
+pub mod ray_box;
 pub mod ray_plane;
 pub mod ray_sphere;
 pub mod ray_triangle;
 pub(crate) mod rounding;
 
+pub use ray_box::{box_overlaps_interval, box_surface_at_uv, intersect_box, BoxHit};
 pub use ray_plane::{
     disk_surface_at_uv, intersect_disk, intersect_plane, intersect_rectangle,
     rectangle_surface_at_uv, PlaneHit,
