@@ -4,12 +4,14 @@
 //! `t` with what the shape needs to reconstruct the surface; none panics on any input.
 
 pub mod ray_box;
+pub mod ray_implicit;
 pub mod ray_plane;
 pub mod ray_sphere;
 pub mod ray_triangle;
 pub(crate) mod rounding;
 
 pub use ray_box::{box_overlaps_interval, box_surface_at_uv, intersect_box, BoxHit};
+pub use ray_implicit::{find_root, sphere_trace, ImplicitHit, RootOptions, SphereTraceOptions};
 pub use ray_plane::{
     disk_surface_at_uv, intersect_disk, intersect_plane, intersect_rectangle,
     rectangle_surface_at_uv, PlaneHit,
