@@ -43,6 +43,7 @@ pub mod offset;
 pub mod primitives;
 pub mod query;
 pub mod ray;
+pub mod shapes;
 
 pub use brute::BruteForce;
 pub use error::AccelError;
@@ -51,3 +52,4 @@ pub use offset::{offset_ray_origin, spawn_ray, spawn_ray_between, spawn_ray_to};
 pub use primitives::{Primitives, TriangleTest, Triangles};
 pub use query::{Accel, AccelKind, BuildStats, UnknownAccel};
 pub use ray::{PreparedRay, Ray, RayQuery};
+pub use shapes::{Shape, ShapeError, Shapes};
