@@ -175,3 +175,383 @@ pub fn triangle_surface(p0: Point3, p1: Point3, p2: Point3, b: [f32; 3]) -> Opti
         uv: Point2::new(b1, b2),
     })
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::float::{next_float_down, next_float_up};
+    use luxel_math::{Point3d, Rng};
+
+    const INF: f32 = f32::INFINITY;
+
+    fn p(x: f32, y: f32, z: f32) -> Point3 {
+        Point3::new(x, y, z)
+    }
+
+    fn prepared(o: Point3, d: Vector3) -> PreparedRay {
+        PreparedRay::new(Ray::new(o, d)).expect("valid ray")
+    }
+
+    /// Both tests on one ray and triangle.
+    fn both(
+        o: Point3,
+        d: Vector3,
+        tri: [Point3; 3],
+        t_min: f32,
+        t_max: f32,
+    ) -> [Option<TriangleHit>; 2] {
+        let [a, b, c] = tri;
+        let wt = PreparedRay::new(Ray::new(o, d))
+            .and_then(|r| intersect_triangle(&r, a, b, c, t_min, t_max));
+        let mt = intersect_triangle_moller_trumbore(&Ray::new(o, d), a, b, c, t_min, t_max);
+        [wt, mt]
+    }
+
+    #[test]
+    fn a_known_hit() {
+        let tri = [p(0.0, 0.0, 0.0), p(2.0, 0.0, 0.0), p(0.0, 4.0, 0.0)];
+        // (0.5, 1, 0) = 0.5 p0 + 0.25 p1 + 0.25 p2, reached from z = 3 along -z at t = 3.
+        for hit in both(
+            p(0.5, 1.0, 3.0),
+            Vector3::new(0.0, 0.0, -1.0),
+            tri,
+            0.0,
+            INF,
+        ) {
+            let hit = hit.unwrap();
+            assert_eq!(hit.t, 3.0);
+            assert!((hit.b0 - 0.5).abs() < 1e-7 && (hit.b1 - 0.25).abs() < 1e-7);
+            assert!((hit.b2 - 0.25).abs() < 1e-7);
+        }
+        let s = triangle_surface(tri[0], tri[1], tri[2], [0.5, 0.25, 0.25]).unwrap();
+        assert_eq!(s.point, p(0.5, 1.0, 0.0));
+        assert_eq!(s.normal, Normal3::new(0.0, 0.0, 1.0));
+        assert_eq!(s.uv, Point2::new(0.25, 0.25));
+    }
+
+    #[test]
+    fn interval_bounds_are_inclusive() {
+        let tri = [p(0.0, 0.0, 0.0), p(1.0, 0.0, 0.0), p(0.0, 1.0, 0.0)];
+        let (o, d) = (p(0.25, 0.25, 1.0), Vector3::new(0.0, 0.0, -1.0));
+        // The hit is at t = 1 exactly, in both tests.
+        for (t_min, t_max, want) in [
+            (0.0, 1.0, true),
+            (1.0, 1.0, true),
+            (1.0, INF, true),
+            (0.0, next_float_down(1.0), false),
+            (next_float_up(1.0), INF, false),
+            (1.0, 0.0, false),
+            (f32::NAN, INF, false),
+            (0.0, f32::NAN, false),
+        ] {
+            for (name, hit) in ["watertight", "moller-trumbore"]
+                .into_iter()
+                .zip(both(o, d, tri, t_min, t_max))
+            {
+                assert_eq!(hit.is_some(), want, "{name}: [{t_min}, {t_max}]");
+                if let Some(h) = hit {
+                    assert_eq!(h.t, 1.0);
+                }
+            }
+        }
+    }
+
+    #[test]
+    fn degenerate_nan_and_parallel_give_none() {
+        let d = Vector3::new(0.0, 0.0, -1.0);
+        let o = p(0.25, 0.25, 1.0);
+        let nan = f32::NAN;
+        let cases = [
+            // Collinear, repeated vertices, a single point.
+            [p(0.0, 0.0, 0.0), p(1.0, 1.0, 0.0), p(2.0, 2.0, 0.0)],
+            [p(0.0, 0.0, 0.0), p(0.0, 0.0, 0.0), p(0.0, 1.0, 0.0)],
+            [p(0.25, 0.25, 0.0); 3],
+            // NaN and infinite vertices.
+            [p(nan, 0.0, 0.0), p(1.0, 0.0, 0.0), p(0.0, 1.0, 0.0)],
+            [p(0.0, 0.0, 0.0), p(1.0, nan, 0.0), p(0.0, 1.0, 0.0)],
+            [p(0.0, 0.0, 0.0), p(1.0, 0.0, 0.0), p(0.0, 1.0, INF)],
+            [p(-INF, 0.0, 0.0), p(INF, 0.0, 0.0), p(0.0, 1.0, 0.0)],
+            // Seen edge-on: the triangle contains the ray's direction.
+            [p(0.25, 0.0, -1.0), p(0.25, 1.0, -1.0), p(0.25, 0.0, 2.0)],
+        ];
+        for (i, tri) in cases.iter().enumerate() {
+            for hit in both(o, d, *tri, -INF, INF) {
+                assert!(hit.is_none(), "{tri:?}: {hit:?}");
+            }
+            // No surface for the degenerate and non-finite ones; the edge-on one (the last)
+            // is a proper triangle.
+            let s = triangle_surface(tri[0], tri[1], tri[2], [0.2, 0.3, 0.5]);
+            assert_eq!(s.is_some(), i == cases.len() - 1, "{tri:?}: {s:?}");
+        }
+        // Rays parallel to the plane z = 0: above it, and lying in it.
+        let tri = [p(0.0, 0.0, 0.0), p(1.0, 0.0, 0.0), p(0.0, 1.0, 0.0)];
+        for o in [p(-1.0, 0.25, 0.5), p(-1.0, 0.25, 0.0)] {
+            for hit in both(o, Vector3::X, tri, -INF, INF) {
+                assert!(hit.is_none(), "{o:?}: {hit:?}");
+            }
+        }
+        // Invalid rays never get prepared, and MT rejects them itself.
+        assert!(PreparedRay::new(Ray::new(o, Vector3::ZERO)).is_none());
+        assert!(intersect_triangle_moller_trumbore(
+            &Ray::new(o, Vector3::ZERO),
+            tri[0],
+            tri[1],
+            tri[2],
+            -INF,
+            INF
+        )
+        .is_none());
+        let nan_dir = Vector3::new(nan, 0.0, -1.0);
+        assert!(intersect_triangle_moller_trumbore(
+            &Ray::new(o, nan_dir),
+            tri[0],
+            tri[1],
+            tri[2],
+            -INF,
+            INF
+        )
+        .is_none());
+        assert!(triangle_surface(cases[0][0], cases[0][1], cases[0][2], [0.2, 0.3, 0.5]).is_none());
+    }
+
+    /// Uniform in [-s, s).
+    fn coord(rng: &mut Rng, s: f32) -> f32 {
+        (rng.uniform_f32() * 2.0 - 1.0) * s
+    }
+
+    fn point(rng: &mut Rng, s: f32) -> Point3 {
+        p(coord(rng, s), coord(rng, s), coord(rng, s))
+    }
+
+    #[test]
+    fn watertight_and_moller_trumbore_agree_away_from_edges() {
+        let mut rng = Rng::new(7, 0);
+        let mut tested = 0;
+        while tested < 20_000 {
+            let tri = [
+                point(&mut rng, 10.0),
+                point(&mut rng, 10.0),
+                point(&mut rng, 10.0),
+            ];
+            let [a, b, c] = tri.map(Point3::as_f64);
+            let n = (b - a).cross(c - a);
+            // Not a sliver: area at least 5% of the squared longest edge.
+            let longest = (b - a).length().max((c - b).length()).max((a - c).length());
+            if n.length() < 0.1 * longest * longest {
+                continue;
+            }
+            // Barycentrics at least 0.02 from every edge.
+            let (u, v) = (rng.uniform_f64(), rng.uniform_f64());
+            let (u, v) = if u + v > 1.0 {
+                (1.0 - u, 1.0 - v)
+            } else {
+                (u, v)
+            };
+            let bary = [1.0 - u - v, u, v];
+            if bary.iter().any(|&x| x < 0.02) {
+                continue;
+            }
+            let target = Point3d::new(
+                bary[0] * a.x + bary[1] * b.x + bary[2] * c.x,
+                bary[0] * a.y + bary[1] * b.y + bary[2] * c.y,
+                bary[0] * a.z + bary[1] * b.z + bary[2] * c.z,
+            );
+            let o = point(&mut rng, 30.0);
+            let d = target - o.as_f64();
+            // Not grazing: |cos| >= 0.05, where t is well conditioned.
+            if d.dot(n).abs() < 0.05 * d.length() * n.length() {
+                continue;
+            }
+            tested += 1;
+            let d = d.as_f32();
+            let [wt, mt] = both(o, d, tri, 0.0, INF);
+            let (wt, mt) = (
+                wt.expect("watertight hit"),
+                mt.expect("Möller–Trumbore hit"),
+            );
+            // Both agree with each other and with the analytic answer: t = 1 (d reaches the
+            // target, up to d's rounding), barycentrics as aimed.
+            assert!(
+                (wt.t - mt.t).abs() <= 1e-5 * wt.t.abs(),
+                "t {} vs {}",
+                wt.t,
+                mt.t
+            );
+            for (x, y, want) in [
+                (wt.b0, mt.b0, bary[0]),
+                (wt.b1, mt.b1, bary[1]),
+                (wt.b2, mt.b2, bary[2]),
+            ] {
+                assert!((x - y).abs() <= 1e-4, "barycentric {x} vs {y}");
+                assert!(
+                    (f64::from(x) - want).abs() <= 1e-4,
+                    "barycentric {x} vs exact {want}"
+                );
+            }
+            assert!((f64::from(wt.t) - 1.0).abs() <= 1e-4, "t = {}", wt.t);
+            assert!((wt.b0 + wt.b1 + wt.b2 - 1.0).abs() <= 1e-5);
+        }
+    }
+
+    /// A closed mesh: the octahedron with each face split into `k^2` triangles, vertices
+    /// pushed onto the unit sphere. Vertices are shared by index, so neighbouring triangles
+    /// see bit-identical edges.
+    fn subdivided_octahedron(k: usize) -> (Vec<Point3>, Vec<[usize; 3]>) {
+        let axes = [
+            Vector3::X,
+            Vector3::Y,
+            Vector3::Z,
+            -Vector3::X,
+            -Vector3::Y,
+            -Vector3::Z,
+        ];
+        let faces = [
+            [0, 1, 2],
+            [1, 3, 2],
+            [3, 4, 2],
+            [4, 0, 2],
+            [1, 0, 5],
+            [3, 1, 5],
+            [4, 3, 5],
+            [0, 4, 5],
+        ];
+        let mut verts: Vec<Point3> = Vec::new();
+        let mut index = std::collections::HashMap::new();
+        let mut tris = Vec::new();
+        for [ia, ib, ic] in faces {
+            let (a, b, c) = (axes[ia], axes[ib], axes[ic]);
+            // Grid point (i, j) of the face: a + i/k (b - a) + j/k (c - a), i + j <= k, made
+            // canonical by its exact rational position so shared edges share vertices.
+            let mut id = |i: usize, j: usize| -> usize {
+                let kf = k as f32;
+                let q = a * ((k - i - j) as f32 / kf) + b * (i as f32 / kf) + c * (j as f32 / kf);
+                let key = q.to_array().map(|x| (x * kf * 1024.0).round() as i64);
+                *index.entry(key).or_insert_with(|| {
+                    let n = q.normalize();
+                    verts.push(Point3::new(n.x, n.y, n.z));
+                    verts.len() - 1
+                })
+            };
+            for i in 0..k {
+                for j in 0..k - i {
+                    tris.push([id(i, j), id(i + 1, j), id(i, j + 1)]);
+                    if i + j + 1 < k {
+                        tris.push([id(i + 1, j), id(i + 1, j + 1), id(i, j + 1)]);
+                    }
+                }
+            }
+        }
+        (verts, tris)
+    }
+
+    #[test]
+    #[allow(clippy::print_stderr)]
+    fn no_ray_leaks_through_shared_edges_and_vertices() {
+        let k = 3;
+        let (verts, tris) = subdivided_octahedron(k);
+        // Euler: V - E + F = 2 for the closed mesh, with E = 3F / 2.
+        let f = tris.len();
+        assert_eq!(f, 8 * k * k);
+        assert_eq!(verts.len() as i64 - (3 * f / 2) as i64 + f as i64, 2);
+        let mut edges: Vec<(usize, usize)> = tris
+            .iter()
+            .flat_map(|t| [(t[0], t[1]), (t[1], t[2]), (t[2], t[0])])
+            .map(|(a, b)| (a.min(b), a.max(b)))
+            .collect();
+        edges.sort_unstable();
+        edges.dedup();
+        let mut rng = Rng::new(11, 0);
+        let (mut rays, mut wt_leaks, mut mt_leaks) = (0_u32, 0_u32, 0_u32);
+        while rays < 100_000 {
+            // From the centre, or from a point near it, toward a vertex or a point on an edge
+            // (rounded to f32: on the edge up to rounding, which is where leaks happen).
+            let o = if rays % 2 == 0 {
+                Point3::ORIGIN
+            } else {
+                point(&mut rng, 0.2)
+            };
+            let target = if rays % 5 == 0 {
+                verts[(rng.next_u32() as usize) % verts.len()]
+            } else {
+                let (a, b) = edges[(rng.next_u32() as usize) % edges.len()];
+                verts[a].lerp(verts[b], rng.uniform_f32())
+            };
+            let d = target - o;
+            let Some(ray) = PreparedRay::new(Ray::new(o, d)) else {
+                continue;
+            };
+            rays += 1;
+            let wt_hit = tris.iter().any(|t| {
+                intersect_triangle(&ray, verts[t[0]], verts[t[1]], verts[t[2]], 0.0, INF).is_some()
+            });
+            let mt_hit = tris.iter().any(|t| {
+                intersect_triangle_moller_trumbore(
+                    ray.ray(),
+                    verts[t[0]],
+                    verts[t[1]],
+                    verts[t[2]],
+                    0.0,
+                    INF,
+                )
+                .is_some()
+            });
+            wt_leaks += u32::from(!wt_hit);
+            mt_leaks += u32::from(!mt_hit);
+        }
+        eprintln!("closed mesh, {rays} rays at edges and vertices: watertight leaks {wt_leaks}, Möller–Trumbore leaks {mt_leaks}");
+        assert_eq!(wt_leaks, 0);
+        // Deterministic (fixed seed, IEEE arithmetic): about 4% of these rays slip through
+        // Möller–Trumbore, which is what the watertight test is for.
+        assert!(mt_leaks > 0);
+    }
+
+    #[test]
+    #[allow(clippy::print_stderr)]
+    fn no_ray_leaks_through_the_centre_of_a_fan() {
+        // 17 triangles around a shared apex, on a non-planar cone, with irregular angles.
+        let apex = p(0.1, -0.2, 0.3);
+        let n = 17;
+        let rim: Vec<Point3> = (0..n)
+            .map(|i| {
+                let phi =
+                    std::f32::consts::TAU * (i as f32 + 0.3 * (i as f32 * 1.7).sin()) / n as f32;
+                apex + Vector3::new(phi.cos(), phi.sin(), 0.2 * (3.0 * phi).cos())
+            })
+            .collect();
+        let tris: Vec<[Point3; 3]> = (0..n).map(|i| [apex, rim[i], rim[(i + 1) % n]]).collect();
+        let mut rng = Rng::new(12, 0);
+        let (mut wt_leaks, mut mt_leaks) = (0, 0);
+        let rays = 20_000;
+        for i in 0..rays {
+            // From above or below, at the apex or at a point on a spoke. Watertightness is
+            // owed only where the triangles around the edge are all seen from the same side
+            // (front or back): a ray through a silhouette edge may rightly touch nothing. The
+            // fan's faces slope by less than 0.6, so near-vertical rays see no silhouette;
+            // checked below.
+            let side = if i % 2 == 0 { 10.0 } else { -10.0 };
+            let o = apex + Vector3::new(coord(&mut rng, 0.5), coord(&mut rng, 0.5), side);
+            let target = if i % 3 == 0 {
+                apex
+            } else {
+                apex.lerp(rim[i % n], rng.uniform_f32())
+            };
+            let d = target - o;
+            let facing = |t: &[Point3; 3]| (t[1] - t[0]).cross(t[2] - t[0]).dot(d) > 0.0;
+            assert!(
+                tris.iter().all(|t| facing(t) == facing(&tris[0])),
+                "silhouette"
+            );
+            let ray = prepared(o, d);
+            let wt = tris
+                .iter()
+                .any(|t| intersect_triangle(&ray, t[0], t[1], t[2], 0.0, INF).is_some());
+            let mt = tris.iter().any(|t| {
+                intersect_triangle_moller_trumbore(ray.ray(), t[0], t[1], t[2], 0.0, INF).is_some()
+            });
+            wt_leaks += u32::from(!wt);
+            mt_leaks += u32::from(!mt);
+        }
+        eprintln!("fan, {rays} rays at the apex and spokes: watertight leaks {wt_leaks}, Möller–Trumbore leaks {mt_leaks}");
+        assert_eq!(wt_leaks, 0);
+    }
+}
