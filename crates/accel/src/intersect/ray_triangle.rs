@@ -34,6 +34,12 @@ pub struct TriangleHit {
 ///
 /// Degenerate triangles (zero area, or seen edge-on) and triangles with a non-finite vertex
 /// never hit. The triangle is two-sided.
+///
+/// When `t_min >= 0`, a hit is also rejected if its `t` does not exceed the bound on its own
+/// rounding error, as pbrt-v4 does (section 6.8.7): such a hit may lie at or behind the
+/// origin, and it is what a ray spawned off this triangle would otherwise see again (for a
+/// long or thin triangle the error of `t` can exceed the offset of the spawned origin). In
+/// particular a hit at exactly `t = 0` (an origin on the triangle) never counts then.
 #[inline]
 #[must_use]
 pub fn intersect_triangle(
@@ -93,10 +99,25 @@ pub fn intersect_triangle(
     }
 
     // The hit's z in sheared space is the barycentric blend of the scaled vertex depths.
-    let t_scaled = e0 * (sz * az) + e1 * (sz * bz) + e2 * (sz * cz);
+    let (azs, bzs, czs) = (sz * az, sz * bz, sz * cz);
+    let t_scaled = e0 * azs + e1 * bzs + e2 * czs;
     let inv_det = 1.0 / det;
     let t = t_scaled * inv_det;
     if !(t >= t_min && t <= t_max) {
+        return None;
+    }
+    if t_min >= 0.0
+        && t <= t_error_bound(
+            [ax, bx, cx],
+            [ay, by, cy],
+            [az, bz, cz],
+            [azs, bzs, czs],
+            [e0, e1, e2],
+            inv_det,
+        )
+    {
+        // The rounding error of t could put this hit at or behind the origin: a ray spawned
+        // off this very triangle would see it again (pbrt-v4, section 6.8.7).
         return None;
     }
     Some(TriangleHit {
@@ -105,6 +126,38 @@ pub fn intersect_triangle(
         b1: e1 * inv_det,
         b2: e2 * inv_det,
     })
+}
+
+/// A bound on the rounding error of the `t` computed by [`intersect_triangle`], from bounds
+/// on the errors of each stage (Pharr, Jakob and Humphreys, *Physically Based Rendering*,
+/// 4th ed., section 6.8.7, "Avoiding Intersections Behind Ray Origins"), with `gamma(n)`
+/// Higham's bound for `n` roundings:
+///
+/// - translated and sheared `x` (and `y`): `x' = (p - o)[kx] + s_x (p - o)[kz]` with
+///   `|s_x| <= 1`, five roundings on terms no larger than `|x'| + 2 |z|`: error
+///   `dx = gamma(5) (max |x'| + 2 max |z|)`;
+/// - scaled depth `z_s = s_z (p - o)[kz]`: `dz = gamma(3) max |z_s|`;
+/// - edge functions `e = x_a y_b - y_a x_b`: `de = 2 (gamma(2) max|x'| max|y'| + dy max|x'| +
+///   dx max|y'|)`;
+/// - `t_scaled = sum e_i z_s,i`: `3 (gamma(3) max|e| max|z_s| + de max|z_s| + dz max|e|)`,
+///   divided by `|det|`.
+#[inline]
+fn t_error_bound(
+    x: [f32; 3],
+    y: [f32; 3],
+    z: [f32; 3],
+    zs: [f32; 3],
+    e: [f32; 3],
+    inv_det: f32,
+) -> f32 {
+    let max_abs = |v: [f32; 3]| v[0].abs().max(v[1].abs()).max(v[2].abs());
+    let (max_x, max_y, max_z, max_zs, max_e) =
+        (max_abs(x), max_abs(y), max_abs(z), max_abs(zs), max_abs(e));
+    let delta_x = gamma(5) * (max_x + 2.0 * max_z);
+    let delta_y = gamma(5) * (max_y + 2.0 * max_z);
+    let delta_z = gamma(3) * max_zs;
+    let delta_e = 2.0 * (gamma(2) * max_x * max_y + delta_y * max_x + delta_x * max_y);
+    3.0 * (gamma(3) * max_e * max_zs + delta_e * max_zs + delta_z * max_e) * inv_det.abs()
 }
 
 /// The Möller–Trumbore ray–triangle test: the hit with `t_min <= t <= t_max`, or `None`.
