@@ -65,7 +65,11 @@ pub enum ShapeError {
 ///
 /// Make shapes with the checked constructors ([`Shape::sphere`], ...). A shape built
 /// directly from its fields that they would reject (a NaN, a zero radius, a flat box) is
-/// allowed: its bounds are [`Bounds3::EMPTY`], so accelerators skip it, and it is never hit.
+/// allowed: its bounds are [`Bounds3::EMPTY`], so accelerators skip it, and
+/// [`Shape::surface`] gives `None`. [`Shape::intersect`] itself does not re-check (it is on
+/// the hot path): it misses such shapes wherever the test for them is undefined, but may hit
+/// one that is only rejected for its `f32` normal overflowing (a triangle with edges beyond
+/// about `1e19`).
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub enum Shape {
     /// The sphere `|x - center| = radius`; its normal points outward.

@@ -11,7 +11,10 @@ pub mod ray_triangle;
 pub(crate) mod rounding;
 
 pub use ray_box::{box_overlaps_interval, box_surface_at_uv, intersect_box, BoxHit};
-pub use ray_implicit::{find_root, sphere_trace, ImplicitHit, RootOptions, SphereTraceOptions};
+pub use ray_implicit::{
+    find_root, find_root_interval, sphere_trace, ImplicitHit, IntervalOptions, RootOptions,
+    SphereTraceOptions,
+};
 pub use ray_plane::{
     disk_surface_at_uv, intersect_disk, intersect_plane, intersect_rectangle,
     rectangle_surface_at_uv, PlaneHit,

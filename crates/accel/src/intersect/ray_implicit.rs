@@ -15,6 +15,11 @@
 //!   farther apart than `tolerance` are never skipped (the safe steps cannot jump over a
 //!   root, and a probe step spans at most `tolerance`); a pair of roots closer than that, or
 //!   a tangency, may be.
+//! - [`find_root_interval`] for an `f` given with an interval extension (a closure bounding
+//!   `f` over a box): segments of the ray whose box provably excludes zero are discarded,
+//!   the others halved down to `tolerance` (Mitchell, *Robust Ray Intersection with Interval
+//!   Arithmetic*, Graphics Interface 1990), then refined like [`find_root`]. It needs no
+//!   global Lipschitz bound, so it suits functions like `|p|^2 - 1` on long rays.
 //!
 //! The normal is the gradient of `f` by central differences, normalized. Its step defaults
 //! to `cbrt(f32::EPSILON) * max(|p|_inf, t |d|, tolerance)`: the truncation error of the
@@ -24,14 +29,16 @@
 //! surfaces thinner than that. Where the gradient vanishes or is NaN the normal faces the
 //! ray: `-d / |d|`.
 //!
-//! Work is bounded: both take `max_steps`, the most evaluations of `f` before giving up (the
-//! normal takes six more). A NaN value of `f` is a miss. Options outside their ranges give
+//! Work is bounded: each takes `max_steps`, the most evaluations of `f` (and of its range)
+//! before giving up (the normal takes six more), and refinement stops at `f32` resolution.
+//! A NaN value of `f` is a miss. Options outside their ranges give
 //! [`AccelError::InvalidOption`]; an invalid ray, an empty or NaN interval, or a non-finite
 //! `t_min` is a miss (`Ok(None)`).
 
 use crate::error::AccelError;
+use crate::intersect::rounding::round_bounds_outward;
 use crate::ray::Ray;
-use luxel_math::{Normal3, Point3, Point3d, Vector3, Vector3d};
+use luxel_math::{Bounds3, Normal3, Point3, Point3d, Vector3, Vector3d};
 
 /// An intersection with an implicit surface.
 #[derive(Clone, Copy, Debug, PartialEq)]
@@ -199,48 +206,121 @@ fn gradient_normal(f: &impl Fn(Point3) -> f32, p: Point3, h: f32, fallback: Vect
     Normal3::new(n.x, n.y, n.z)
 }
 
-/// The hit at `t`, with its normal.
-#[allow(clippy::too_many_arguments)]
-fn make_hit(
-    f: &impl Fn(Point3) -> f32,
+/// A ray being searched for a root of `f`, with the count of evaluations against the budget.
+struct Search<F> {
+    f: F,
     o: Point3d,
     d: Vector3d,
     dlen: f64,
-    t: f64,
-    evaluations: u32,
+    evals: u32,
+    max_evals: u32,
     normal_step: Option<f32>,
+    /// The smallest scale of the default normal step (`hit_epsilon` or `tolerance`).
     scale_floor: f32,
-) -> ImplicitHit {
-    let p = point_at(o, d, t);
-    #[allow(clippy::cast_possible_truncation)]
-    let travelled = (t.abs() * dlen) as f32;
-    let h = normal_step.unwrap_or_else(|| {
-        let scale = p
-            .to_vector()
-            .abs()
-            .max_component()
-            .max(travelled)
-            .max(scale_floor);
-        f32::EPSILON.cbrt() * scale
-    });
-    let fallback = (-d / dlen).as_f32();
-    #[allow(clippy::cast_possible_truncation)]
-    ImplicitHit {
-        t: t as f32,
-        point: p,
-        normal: gradient_normal(f, p, h, fallback),
-        evaluations,
+}
+
+impl<F: Fn(Point3) -> f32> Search<F> {
+    fn point(&self, t: f64) -> Point3 {
+        point_at(self.o, self.d, t)
+    }
+
+    /// `f` at `t`, or `None` when the budget is spent or `f` is NaN there.
+    fn eval(&mut self, t: f64) -> Option<f64> {
+        if self.evals >= self.max_evals {
+            return None;
+        }
+        self.evals += 1;
+        let v = f64::from((self.f)(self.point(t)));
+        (!v.is_nan()).then_some(v)
+    }
+
+    /// The hit at `t`, with its normal.
+    fn hit(&self, t: f64) -> ImplicitHit {
+        let p = self.point(t);
+        #[allow(clippy::cast_possible_truncation)]
+        let travelled = (t.abs() * self.dlen) as f32;
+        let h = self.normal_step.unwrap_or_else(|| {
+            let scale = p.to_vector().abs().max_component();
+            f32::EPSILON.cbrt() * scale.max(travelled).max(self.scale_floor)
+        });
+        let fallback = (-self.d / self.dlen).as_f32();
+        #[allow(clippy::cast_possible_truncation)]
+        ImplicitHit {
+            t: t as f32,
+            point: p,
+            normal: gradient_normal(&self.f, p, h, fallback),
+            evaluations: self.evals,
+        }
+    }
+
+    /// The root in the bracket `[a, b]` (`f(a)` and `f(b)` of opposite signs, neither zero)
+    /// to the resolution of `f32` points: the Illinois method (regula falsi with the weight
+    /// of an end kept twice running halved; Dowell and Jarratt 1971), bisecting whenever
+    /// two steps did not halve the bracket (Brent 1973, ch. 4). `None` when the budget runs
+    /// out or `f` is NaN.
+    fn refine(&mut self, mut a: f64, mut fa: f64, mut b: f64, mut fb: f64) -> Option<f64> {
+        let (mut wa, mut wb) = (fa, fb);
+        let mut kept = 0_i8; // +1: a was kept last time, -1: b was.
+        let mut width_before = b - a;
+        let mut bisect = false;
+        for k in 0..MAX_REFINE {
+            let (pa, pb) = (self.point(a), self.point(b));
+            // A new point strictly inside the bracket and not at an end in f32: the secant
+            // point if allowed, else the midpoint. When not even the midpoint is new, the
+            // bracket is as small as f32 points resolve.
+            let is_new = |m: f64| {
+                let pm = point_at(self.o, self.d, m);
+                m > a && m < b && pm != pa && pm != pb
+            };
+            let secant = (a * wb - b * wa) / (wb - wa);
+            let m = if !bisect && is_new(secant) {
+                secant
+            } else {
+                0.5 * (a + b)
+            };
+            if !is_new(m) {
+                break;
+            }
+            let fm = self.eval(m)?;
+            if fm == 0.0 {
+                return Some(m);
+            }
+            if (fm > 0.0) == (fa > 0.0) {
+                (a, fa, wa) = (m, fm, fm);
+                if kept == 1 {
+                    wb *= 0.5;
+                }
+                kept = 1;
+            } else {
+                (b, fb, wb) = (m, fm, fm);
+                if kept == -1 {
+                    wa *= 0.5;
+                }
+                kept = -1;
+            }
+            // Every second step the bracket must have halved, or the next step bisects.
+            if k % 2 == 1 {
+                bisect = b - a > 0.5 * width_before;
+                width_before = b - a;
+            } else {
+                bisect = false;
+            }
+        }
+        Some(if fa.abs() <= fb.abs() { a } else { b })
     }
 }
+
+/// The most refinement steps: enough to bisect an `f64` bracket down to one ulp.
+const MAX_REFINE: u32 = 1100;
 
 /// Sphere tracing of `ray` against the surface `sdf = 0` of a signed distance function (or
 /// any function with Lipschitz bound `opts.lipschitz`), from `t_min` towards `t_max`.
 ///
 /// Steps `|sdf(p)| / L` along the ray (so an origin inside, `sdf < 0`, finds the exit) and
-/// reports the first point with `|sdf(p)| / L <= hit_epsilon`, or where the step no longer
-/// moves the `f32` point (the surface is then as close as `f32` resolves). `Ok(None)` when
-/// it passes `t_max`, when `sdf` returns NaN, after `max_steps` evaluations, and for an
-/// invalid ray or interval.
+/// reports the first point with `|sdf(p)| / L <= hit_epsilon`, or, where `f32` rounding of
+/// the points lets a step cross the surface (`sdf` changes sign), the better of the two
+/// points around the crossing. `Ok(None)` when it passes `t_max`, when `sdf` returns NaN,
+/// after `max_steps` evaluations, and for an invalid ray or interval.
 ///
 /// # Errors
 /// [`AccelError::InvalidOption`] when `opts` is out of range (see
@@ -256,47 +336,38 @@ pub fn sphere_trace(
     let Some((o, d, dlen)) = prepare(ray, t_min, t_max) else {
         return Ok(None);
     };
+    let mut s = Search {
+        f: sdf,
+        o,
+        d,
+        dlen,
+        evals: 0,
+        max_evals: opts.max_steps,
+        normal_step: opts.normal_step,
+        scale_floor: opts.hit_epsilon,
+    };
     let inv_l = 1.0 / f64::from(opts.lipschitz);
     let eps = f64::from(opts.hit_epsilon);
+    let t_end = f64::from(t_max);
     let mut t = f64::from(t_min);
-    let mut p = point_at(o, d, t);
-    for step in 1..=opts.max_steps {
-        let dist = f64::from(sdf(p)).abs() * inv_l;
-        if dist.is_nan() {
-            return Ok(None);
-        }
+    let mut previous: Option<(f64, f64)> = None;
+    while let Some(value) = s.eval(t) {
+        let dist = value.abs() * inv_l;
         if dist <= eps {
-            return Ok(Some(make_hit(
-                &sdf,
-                o,
-                d,
-                dlen,
-                t,
-                step,
-                opts.normal_step,
-                opts.hit_epsilon,
-            )));
+            return Ok(Some(s.hit(t)));
         }
-        let next = t + dist / dlen;
-        if !(next <= f64::from(t_max)) {
+        if let Some((tp, vp)) = previous {
+            if (vp > 0.0) != (value > 0.0) {
+                // Hart's steps never cross the surface; rounding of the f32 points did.
+                let best = if vp.abs() <= value.abs() { tp } else { t };
+                return Ok(Some(s.hit(best)));
+            }
+        }
+        previous = Some((t, value));
+        t += dist / dlen;
+        if !(t <= t_end) {
             return Ok(None);
         }
-        let q = point_at(o, d, next);
-        if q == p {
-            // The step is below the resolution of f32 points: the surface is right here.
-            return Ok(Some(make_hit(
-                &sdf,
-                o,
-                d,
-                dlen,
-                t,
-                step,
-                opts.normal_step,
-                opts.hit_epsilon,
-            )));
-        }
-        t = next;
-        p = q;
     }
     Ok(None)
 }
@@ -323,15 +394,15 @@ pub fn find_root(
     let Some((o, d, dlen)) = prepare(ray, t_min, t_max) else {
         return Ok(None);
     };
-    let mut evals = 0_u32;
-    let max = opts.max_steps;
-    let mut eval = |t: f64| -> Option<f64> {
-        if evals >= max {
-            return None;
-        }
-        evals += 1;
-        let v = f64::from(f(point_at(o, d, t)));
-        (!v.is_nan()).then_some(v)
+    let mut s = Search {
+        f,
+        o,
+        d,
+        dlen,
+        evals: 0,
+        max_evals: opts.max_steps,
+        normal_step: opts.normal_step,
+        scale_floor: opts.tolerance,
     };
     // |d/dt f(o + t d)| <= L |d|.
     let lt = f64::from(opts.lipschitz) * dlen;
@@ -339,21 +410,12 @@ pub fn find_root(
     let t_end = f64::from(t_max);
 
     let mut a = f64::from(t_min);
-    let Some(mut fa) = eval(a) else {
+    let Some(mut fa) = s.eval(a) else {
         return Ok(None);
     };
-    let bracket = loop {
+    loop {
         if fa == 0.0 {
-            return Ok(Some(make_hit(
-                &f,
-                o,
-                d,
-                dlen,
-                a,
-                evals,
-                opts.normal_step,
-                opts.tolerance,
-            )));
+            return Ok(Some(s.hit(a)));
         }
         if a >= t_end {
             return Ok(None);
@@ -365,106 +427,145 @@ pub fn find_root(
             // The step is below the resolution of f64 at a: no progress is possible.
             return Ok(None);
         }
-        let Some(fb) = eval(b) else {
+        let Some(fb) = s.eval(b) else {
             return Ok(None);
         };
         if fb == 0.0 {
-            return Ok(Some(make_hit(
-                &f,
-                o,
-                d,
-                dlen,
-                b,
-                evals,
-                opts.normal_step,
-                opts.tolerance,
-            )));
+            return Ok(Some(s.hit(b)));
         }
         if (fb > 0.0) != (fa > 0.0) {
-            break (a, fa, b, fb);
+            return Ok(s.refine(a, fa, b, fb).map(|t| s.hit(t)));
         }
         a = b;
         fa = fb;
-    };
+    }
+}
 
-    // Refine [a, b], f(a) and f(b) of opposite signs.
-    let (mut a, mut fa, mut b, mut fb) = bracket;
-    // Illinois: the secant uses these weights, halved at an end that is kept twice running.
-    let (mut wa, mut wb) = (fa, fb);
-    let mut kept = 0_i8; // -1: a was kept last time, +1: b was.
-    let mut width_before = b - a;
-    let mut bisect = false;
-    for k in 0..200_u32 {
-        let (pa, pb) = (point_at(o, d, a), point_at(o, d, b));
-        // A new point strictly inside the bracket, and not at an end in f32: the secant
-        // point if allowed, else the midpoint; when not even the midpoint is new, the
-        // bracket is as small as f32 points resolve.
-        let is_new = |m: f64| m > a && m < b && point_at(o, d, m) != pa && point_at(o, d, m) != pb;
-        let secant = (a * wb - b * wa) / (wb - wa);
-        let m = if !bisect && is_new(secant) {
-            secant
-        } else {
-            0.5 * (a + b)
-        };
-        if !is_new(m) {
-            break;
-        }
-        let Some(fm) = eval(m) else {
-            return Ok(None);
-        };
-        if fm == 0.0 {
-            return Ok(Some(make_hit(
-                &f,
-                o,
-                d,
-                dlen,
-                m,
-                evals,
-                opts.normal_step,
-                opts.tolerance,
-            )));
-        }
-        if (fm > 0.0) == (fa > 0.0) {
-            a = m;
-            fa = fm;
-            wa = fm;
-            if kept == 1 {
-                wb *= 0.5;
-            }
-            kept = 1;
-        } else {
-            b = m;
-            fb = fm;
-            wb = fm;
-            if kept == -1 {
-                wa *= 0.5;
-            }
-            kept = -1;
-        }
-        // Every second step the bracket must have halved, or the next step bisects.
-        if k % 2 == 1 {
-            bisect = b - a > 0.5 * width_before;
-            width_before = b - a;
-        } else {
-            bisect = false;
+/// Options of [`find_root_interval`].
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct IntervalOptions {
+    /// The most evaluations of `f` and of its range together (at least 1).
+    pub max_steps: u32,
+    /// Segments of the ray this short (world units; finite, `> 0`) are not split further:
+    /// roots farther apart than this are all found.
+    pub tolerance: f32,
+    /// The central-difference step of the normal, in world units (finite, `> 0`); `None`
+    /// for the default relative step.
+    pub normal_step: Option<f32>,
+}
+
+impl Default for IntervalOptions {
+    /// 4096 evaluations, `tolerance = 1e-4`, the default normal step.
+    fn default() -> Self {
+        Self {
+            max_steps: 4096,
+            tolerance: 1e-4,
+            normal_step: None,
         }
     }
-    let t = if fa.abs() <= fb.abs() { a } else { b };
-    Ok(Some(make_hit(
-        &f,
+}
+
+impl IntervalOptions {
+    /// Checks every option's range.
+    ///
+    /// # Errors
+    /// [`AccelError::InvalidOption`] naming the first option out of range.
+    pub fn validate(&self) -> Result<(), AccelError> {
+        check_common(self.max_steps, 1.0, self.normal_step)?;
+        check_positive("tolerance", self.tolerance)
+    }
+}
+
+/// The first root of `t -> f(o + t d)` in `[t_min, t_max]` by interval bisection (Mitchell,
+/// *Robust Ray Intersection with Interval Arithmetic*, Graphics Interface 1990), for an `f`
+/// without a useful global Lipschitz bound.
+///
+/// `range(b)` must enclose `f` over the box `b`: `lo <= f(x) <= hi` for every `x` in `b`
+/// (an interval extension, evaluated with outward rounding). Segments of the ray, nearest
+/// first, whose box's range excludes zero are discarded; others are halved down to
+/// `tolerance`, where a sign change of `f` between the ends is refined as in [`find_root`].
+/// A segment whose range contains zero without a sign change at that size (a tangency, two
+/// roots closer than `tolerance`, or a loose enclosure) is passed over. A NaN bound counts
+/// as enclosing zero. `Ok(None)` as for [`find_root`].
+///
+/// # Errors
+/// [`AccelError::InvalidOption`] when `opts` is out of range (see
+/// [`IntervalOptions::validate`]).
+pub fn find_root_interval(
+    ray: &Ray,
+    f: impl Fn(Point3) -> f32,
+    range: impl Fn(Bounds3) -> (f32, f32),
+    opts: IntervalOptions,
+    t_min: f32,
+    t_max: f32,
+) -> Result<Option<ImplicitHit>, AccelError> {
+    opts.validate()?;
+    let Some((o, d, dlen)) = prepare(ray, t_min, t_max) else {
+        return Ok(None);
+    };
+    let mut s = Search {
+        f,
         o,
         d,
         dlen,
-        t,
-        evals,
-        opts.normal_step,
-        opts.tolerance,
-    )))
+        evals: 0,
+        max_evals: opts.max_steps,
+        normal_step: opts.normal_step,
+        scale_floor: opts.tolerance,
+    };
+    let min_width = f64::from(opts.tolerance) / dlen;
+    // The segment [t_min, t_max] clipped to where the f32 points stay finite.
+    let t_end = f64::from(t_max).min(f64::from(f32::MAX) / dlen);
+    if !(f64::from(t_min) <= t_end) {
+        return Ok(None);
+    }
+    // Nearest first: a stack with the near half pushed last.
+    let mut stack = vec![(f64::from(t_min), t_end)];
+    while let Some((a, b)) = stack.pop() {
+        if s.evals >= s.max_evals {
+            return Ok(None);
+        }
+        s.evals += 1;
+        // Every point of the exact segment, and every f32 point rounded from it, lies in
+        // the box of the end points rounded outward.
+        let (pa, pb) = (o + d * a, o + d * b);
+        let bounds = round_bounds_outward(pa.min(pb), pa.max(pb));
+        let (lo, hi) = range(bounds);
+        if lo > 0.0 || hi < 0.0 {
+            continue;
+        }
+        let mid = 0.5 * (a + b);
+        let splittable =
+            mid > a && mid < b && s.point(mid) != s.point(a) && s.point(mid) != s.point(b);
+        if b - a > min_width && splittable {
+            stack.push((mid, b));
+            stack.push((a, mid));
+            continue;
+        }
+        // A short segment: look for a sign change between its ends.
+        let Some(fa) = s.eval(a) else {
+            return Ok(None);
+        };
+        if fa == 0.0 {
+            return Ok(Some(s.hit(a)));
+        }
+        let Some(fb) = s.eval(b) else {
+            return Ok(None);
+        };
+        if fb == 0.0 {
+            return Ok(Some(s.hit(b)));
+        }
+        if (fa > 0.0) != (fb > 0.0) {
+            return Ok(s.refine(a, fa, b, fb).map(|t| s.hit(t)));
+        }
+    }
+    Ok(None)
 }
 
 #[cfg(test)]
 mod tests {
     use super::*;
+    use crate::intersect::rounding::{f32_down, f32_up};
 
     const INF: f32 = f32::INFINITY;
 
@@ -761,8 +862,8 @@ mod tests {
             find_root(&r, |_| 0.0, ro, 1.0, 5.0).unwrap().unwrap().t,
             1.0
         );
-        // A tiny positive constant: sphere tracing stalls at f32 resolution or runs out of
-        // steps; root finding probes but never finds a sign change, within its budget.
+        // A tiny positive constant: sphere tracing and root finding creep on until their
+        // budgets run out.
         let tiny = |_: Point3| 1e-3;
         let got = sphere_trace(
             &r,
@@ -801,6 +902,139 @@ mod tests {
         assert_eq!(sphere_trace(&r, &s, st, 0.0, 3.9).unwrap(), None);
         assert_eq!(find_root(&r, &s, ro, 0.0, 3.9).unwrap(), None);
         assert!(find_root(&r, &s, ro, 0.0, 4.0).unwrap().is_some());
+    }
+
+    /// `[lo, hi]` of `x^2` for `x` in `[l, h]`, in f64.
+    fn square_range(l: f32, h: f32) -> (f64, f64) {
+        let (l, h) = (f64::from(l), f64::from(h));
+        let (a, b) = (l * l, h * h);
+        if l <= 0.0 && h >= 0.0 {
+            (0.0, a.max(b))
+        } else {
+            (a.min(b), a.max(b))
+        }
+    }
+
+    /// The range of `|p|^2 - 1` over a box, rounded outward to f32.
+    fn quadric_range(b: Bounds3) -> (f32, f32) {
+        let (xl, xh) = square_range(b.min.x, b.max.x);
+        let (yl, yh) = square_range(b.min.y, b.max.y);
+        let (zl, zh) = square_range(b.min.z, b.max.z);
+        // f64 sums of f32 squares: within 2^-50 relative; widen by that, then round out.
+        let (lo, hi) = (xl + yl + zl - 1.0, xh + yh + zh - 1.0);
+        let pad = 1e-14 * (xh + yh + zh + 1.0);
+        (f32_down(lo - pad), f32_up(hi + pad))
+    }
+
+    /// The range of `||p| - 1| - w/2` over a box, rounded outward to f32.
+    fn shell_range(w: f32) -> impl Fn(Bounds3) -> (f32, f32) {
+        move |b| {
+            let near = Point3::new(
+                0.0_f32.clamp(b.min.x, b.max.x),
+                0.0_f32.clamp(b.min.y, b.max.y),
+                0.0_f32.clamp(b.min.z, b.max.z),
+            );
+            let far = b.min.to_vector().abs().max(b.max.to_vector().abs());
+            let (dmin, dmax) = (near.as_f64().to_vector().length(), far.as_f64().length());
+            let (lo, hi) = if dmin <= 1.0 && dmax >= 1.0 {
+                (0.0, (1.0 - dmin).max(dmax - 1.0))
+            } else {
+                let (a, c) = ((dmin - 1.0).abs(), (dmax - 1.0).abs());
+                (a.min(c), a.max(c))
+            };
+            let half = 0.5 * f64::from(w);
+            (f32_down(lo - half - 1e-12), f32_up(hi - half + 1e-12))
+        }
+    }
+
+    #[test]
+    fn interval_bisection_needs_no_lipschitz_bound() {
+        let f = |p: Point3| p.x * p.x + p.y * p.y + p.z * p.z - 1.0;
+        let r = ray([0.0, 0.0, -5.0], [0.1, 0.05, 1.0]);
+        let want = sphere_t(r.origin, r.dir, Point3::ORIGIN, 1.0);
+        // Searching to t = 1e6, |grad f| reaches 2e6: the Lipschitz march crawls and runs out
+        // of its budget...
+        let lip = RootOptions {
+            lipschitz: 2.1e6,
+            ..RootOptions::default()
+        };
+        assert_eq!(find_root(&r, f, lip, 0.0, 1e6).unwrap(), None);
+        // ...while interval bisection discards the empty segments wholesale.
+        let opts = IntervalOptions::default();
+        let hit = find_root_interval(&r, f, quadric_range, opts, 0.0, 1e6)
+            .unwrap()
+            .unwrap();
+        assert!(rel_err(hit.t, want) < 1e-6, "{} vs {want}", hit.t);
+        assert!(hit.evaluations < 500, "{}", hit.evaluations);
+        assert!((hit.normal.to_vector() - hit.point.to_vector().normalize()).length() < 1e-3);
+        // A miss at distance 1.5 is proved quickly.
+        let miss = ray([1.5, 0.0, -5.0], [0.0, 0.0, 1.0]);
+        assert_eq!(
+            find_root_interval(&miss, f, quadric_range, opts, 0.0, 1e6).unwrap(),
+            None
+        );
+        // The thin shell, head on and grazing, as with the Lipschitz march.
+        let w = 1e-3;
+        let head_on = ray([0.0, 0.0, -3.0], [0.0, 0.0, 1.0]);
+        let hit = find_root_interval(&head_on, shell(w), shell_range(w), opts, 0.0, 6.0)
+            .unwrap()
+            .unwrap();
+        assert!((f64::from(hit.t) - 1.9995).abs() < 1e-6, "{}", hit.t);
+        let grazing = ray([1.0, 0.0, -3.0], [0.0, 0.0, 1.0]);
+        let hit = find_root_interval(&grazing, shell(w), shell_range(w), opts, 0.0, 6.0)
+            .unwrap()
+            .unwrap();
+        let want = 3.0 - (1.0005_f64.powi(2) - 1.0).sqrt();
+        assert!(
+            (f64::from(hit.t) - want).abs() < 1e-5,
+            "{} vs {want}",
+            hit.t
+        );
+    }
+
+    #[test]
+    fn interval_bisection_work_is_bounded() {
+        let r = ray([0.0, 0.0, 0.0], [0.0, 0.0, 1.0]);
+        let opts = IntervalOptions {
+            max_steps: 1000,
+            ..IntervalOptions::default()
+        };
+        // A useless enclosure of a function without roots: everything is subdivided down to
+        // the tolerance, until the budget runs out.
+        let useless = |_: Bounds3| (-1.0, 1.0);
+        assert_eq!(
+            find_root_interval(&r, |_| 1.0, useless, opts, 0.0, 1e6).unwrap(),
+            None
+        );
+        let nan = |_: Bounds3| (f32::NAN, f32::NAN);
+        assert_eq!(
+            find_root_interval(&r, |_| 1.0, nan, opts, 0.0, 1e6).unwrap(),
+            None
+        );
+        assert_eq!(
+            find_root_interval(&r, |_| f32::NAN, useless, opts, 0.0, 1.0).unwrap(),
+            None
+        );
+        // f = 0 everywhere: t_min.
+        let hit = find_root_interval(&r, |_| 0.0, useless, opts, 2.0, 3.0)
+            .unwrap()
+            .unwrap();
+        assert_eq!(hit.t, 2.0);
+        // Invalid input.
+        assert_eq!(
+            find_root_interval(&r, |_| 0.0, useless, opts, 3.0, 2.0).unwrap(),
+            None
+        );
+        let bad = IntervalOptions {
+            tolerance: 0.0,
+            ..opts
+        };
+        assert!(find_root_interval(&r, |_| 0.0, useless, bad, 0.0, 1.0).is_err());
+        let bad = IntervalOptions {
+            max_steps: 0,
+            ..opts
+        };
+        assert!(find_root_interval(&r, |_| 0.0, useless, bad, 0.0, 1.0).is_err());
     }
 
     #[test]
