@@ -163,7 +163,7 @@ pub fn box_overlaps_interval(bounds: Bounds3, ray: &PreparedRay, t_min: f32, t_m
     }
     let o = ray.ray().origin;
     let inv = ray.inv_dir();
-    // pbrt-v4 eq. 6.26: a far distance computed as (far - o) * (1 / d) is within gamma(3)
+    // pbrt-v4 section 6.8.2: a far distance computed as (far - o) * (1 / d) is within gamma(3)
     // of the exact one, and so is a near distance; widening the far one by 2 gamma(3)
     // keeps every exact overlap.
     let g = 2.0 * gamma(3);

@@ -3,7 +3,7 @@
 //!
 //! The plane through `p0` with normal `n` is `{x : (x - p0) . n = 0}`; the ray `o + t d`
 //! meets it at `t = ((p0 - o) . n) / (d . n)` (Shirley and Marschner, *Fundamentals of
-//! Computer Graphics*, section 4.4.1). A ray with `d . n = 0` is parallel to the plane and
+//! Computer Graphics*, ch. 4). A ray with `d . n = 0` is parallel to the plane and
 //! misses, including a ray lying in the plane.
 //!
 //! Everything is evaluated in `f64` from the `f32` inputs. The hit point `o + t d` is then

@@ -55,7 +55,7 @@ fn roots_f64(ray: &Ray, center: Point3, radius: f32) -> Option<(f64, f64)> {
     let a = d.dot(d);
     let b = f.dot(d);
     let c = f.dot(f) - r * r;
-    // Ray Tracing Gems ch. 7, eq. 7.5: the squared distance from the centre to the line is
+    // Ray Tracing Gems ch. 7: the squared distance from the centre to the line is
     // |l|^2 with l = f - (f.d / d.d) d, and b^2 - a c = a (r^2 - |l|^2).
     let l = f - d * (b / a);
     let l_len = l.length();
@@ -63,7 +63,8 @@ fn roots_f64(ray: &Ray, center: Point3, radius: f32) -> Option<(f64, f64)> {
     if !(disc >= 0.0) {
         return None;
     }
-    // Ray Tracing Gems eq. 7.7 / pbrt-v4 eq. 6.12 (for our halved b).
+    // The cancellation-free pair of roots (Ray Tracing Gems ch. 7; pbrt-v4 section 6.8.3),
+    // written for our halved b.
     let q = -(b + disc.sqrt().copysign(b));
     let (t0, t1) = if q == 0.0 {
         // b = 0 and disc = 0, hence c = 0: the origin is on the sphere and the ray tangent.
@@ -121,7 +122,7 @@ pub fn intersect_sphere(
 /// The point is `c + r w` with `w = (point - c) / |point - c|`, computed in `f64`, so it lies
 /// on the sphere up to `16 * 2^-53 * (|c_i| + r)` per coordinate (a few roundings in the
 /// normalization and the sum), then rounded to `f32`; the bound adds the rounding. This is
-/// pbrt-v4's reprojection (section 6.8.5, "Reprojection: quadrics") with the error bounded
+/// pbrt-v4's reprojection (section 6.8.5) with the error bounded
 /// for a sphere anywhere, not only at the origin of object space.
 #[must_use]
 pub fn sphere_surface(center: Point3, radius: f32, point: Point3) -> Option<SurfaceHit> {
