@@ -498,9 +498,7 @@ pub(crate) fn build_tree<P: Primitives>(
     let mut data: Vec<BuildPrim> = (0..n)
         .into_par_iter()
         .with_min_len(4096)
-        .filter_map(|i| {
-            is_hittable(prims, i).then(|| BuildPrim::new(prims.bounds(i), i as u32))
-        })
+        .filter_map(|i| is_hittable(prims, i).then(|| BuildPrim::new(prims.bounds(i), i as u32)))
         .collect();
     if data.is_empty() {
         return Ok((None, Vec::new()));

@@ -47,6 +47,7 @@ pub mod primitives;
 pub mod query;
 pub mod ray;
 pub mod raygen;
+pub mod shapes;
 mod slab;
 pub mod wide_bvh;
 
@@ -60,4 +61,5 @@ pub use offset::{offset_ray_origin, spawn_ray, spawn_ray_between, spawn_ray_to};
 pub use primitives::{Primitives, TriangleTest, Triangles};
 pub use query::{Accel, AccelKind, BuildStats, UnknownAccel};
 pub use ray::{PreparedRay, Ray, RayQuery};
+pub use shapes::{Shape, ShapeError, Shapes};
 pub use wide_bvh::WideBvh;

@@ -34,7 +34,8 @@ pub trait Primitives: Sync {
     /// axis), [`Bounds3::EMPTY`] for a primitive that cannot be hit.
     fn bounds(&self, index: usize) -> Bounds3;
 
-    /// The leaf data of primitive `index`.
+    /// The leaf data of primitive `index`. Accelerators call it only with
+    /// `index < self.len()`; an index out of range may panic.
     fn leaf(&self, index: usize) -> Self::Leaf;
 
     /// The intersection of `ray` with a primitive given by its leaf data, with
