@@ -23,6 +23,7 @@ use crate::primitives::{Primitives, Triangles};
 use crate::query::{prepare, timed, Accel, BuildStats};
 use crate::ray::RayQuery;
 use crate::slab::SlabRay;
+use crate::stack::Stack;
 use luxel_math::{Bounds3, Point3};
 
 /// Below this depth the builder uses SAH; deeper nodes split at the median.
@@ -249,6 +250,12 @@ const EMPTY_BIN: Bin = Bin {
     count: 0,
 };
 
+thread_local! {
+    /// The builder's bins, reused by every node built on this thread.
+    static SCRATCH_BINS: std::cell::RefCell<[[[Bin; MAX_BINS]; 3]; 2]> =
+        const { std::cell::RefCell::new([[[EMPTY_BIN; MAX_BINS]; 3]; 2]) };
+}
+
 /// A chosen split: the axis and the first bin of the right side.
 #[derive(Clone, Copy)]
 struct Split {
@@ -352,9 +359,6 @@ impl Builder {
     #[inline(never)]
     fn find_split(&self, prims: &[BuildPrim], cbounds: &Box4) -> Option<Split> {
         let nb = self.opts.bins;
-        // Two sets of bins, for even and odd primitives: neighbouring primitives often land
-        // in the same bin, and one set would chain every update through memory.
-        let mut bins2 = [[[EMPTY_BIN; MAX_BINS]; 3]; 2];
         let mut scale = [0.0f32; 3];
         for (axis, s) in scale.iter_mut().enumerate() {
             let ext = cbounds.extent(axis);
@@ -366,31 +370,45 @@ impl Builder {
             return None;
         }
         let lo = cbounds.lo;
-        let mut add = |set: usize, p: &BuildPrim| {
-            let c = p.centroid2();
-            let pb = p.bounds();
+        // Two sets of bins, for even and odd primitives: neighbouring primitives often land
+        // in the same bin, and one set would chain every update through memory. They live in
+        // a per-thread scratch array, so that only the `nb` bins in use are cleared per node.
+        let bins = SCRATCH_BINS.with_borrow_mut(|bins2| {
+            for set in bins2.iter_mut() {
+                for axis in set.iter_mut() {
+                    axis[..nb].fill(EMPTY_BIN);
+                }
+            }
+            let mut add = |set: usize, p: &BuildPrim| {
+                let c = p.centroid2();
+                let pb = p.bounds();
+                for axis in 0..3 {
+                    let b = bin_index(c[axis], lo[axis], scale[axis], nb);
+                    let bin = &mut bins2[set][axis][b];
+                    bin.b = bin.b.union(pb);
+                    bin.count += 1;
+                }
+            };
+            let mut pairs = prims.chunks_exact(2);
+            for pair in &mut pairs {
+                add(0, &pair[0]);
+                add(1, &pair[1]);
+            }
+            for p in pairs.remainder() {
+                add(0, p);
+            }
+            let mut bins = [[EMPTY_BIN; MAX_BINS]; 3];
             for axis in 0..3 {
-                let bin = &mut bins2[set][axis][bin_index(c[axis], lo[axis], scale[axis], nb)];
-                bin.b = bin.b.union(pb);
-                bin.count += 1;
+                for b in 0..nb {
+                    let (e, o) = (bins2[0][axis][b], bins2[1][axis][b]);
+                    bins[axis][b] = Bin {
+                        b: e.b.union(o.b),
+                        count: e.count + o.count,
+                    };
+                }
             }
-        };
-        let mut pairs = prims.chunks_exact(2);
-        for pair in &mut pairs {
-            add(0, &pair[0]);
-            add(1, &pair[1]);
-        }
-        for p in pairs.remainder() {
-            add(0, p);
-        }
-        let mut bins = bins2[0];
-        for axis in 0..3 {
-            for b in 0..nb {
-                let o = bins2[1][axis][b];
-                bins[axis][b].b = bins[axis][b].b.union(o.b);
-                bins[axis][b].count += o.count;
-            }
-        }
+            bins
+        });
         let mut best: Option<Split> = None;
         let mut right_area = [0.0f32; MAX_BINS];
         let mut right_count = [0u32; MAX_BINS];
@@ -624,8 +642,7 @@ impl<P: Primitives> Bvh<P> {
         let t_min = query.t_min;
         let mut t_max = query.t_max;
         let mut best = None;
-        let mut stack = [0u32; STACK_SIZE];
-        let mut sp = 0;
+        let mut stack: Stack<u32, STACK_SIZE> = Stack::new();
         let mut current = 0usize;
         loop {
             let node = &self.nodes[current];
@@ -648,17 +665,15 @@ impl<P: Primitives> Bvh<P> {
                     } else {
                         (current + 1, node.offset as usize)
                     };
-                    stack[sp] = far as u32;
-                    sp += 1;
+                    stack.push(far as u32);
                     current = near;
                     continue;
                 }
             }
-            if sp == 0 {
-                break;
+            match stack.pop() {
+                Some(n) => current = n as usize,
+                None => break,
             }
-            sp -= 1;
-            current = stack[sp] as usize;
         }
         best
     }
@@ -712,8 +727,7 @@ impl Bvh<Triangles<'_>> {
         } else {
             max_distance * max_distance
         };
-        let mut stack = [0u32; STACK_SIZE];
-        let mut sp = 0;
+        let mut stack: Stack<u32, STACK_SIZE> = Stack::new();
         let mut current = 0usize;
         loop {
             let node = &self.nodes[current];
@@ -743,17 +757,15 @@ impl Bvh<Triangles<'_>> {
                     let da = box_distance_squared(&self.nodes[a].bounds, p);
                     let db = box_distance_squared(&self.nodes[b].bounds, p);
                     let (near, far) = if da <= db { (a, b) } else { (b, a) };
-                    stack[sp] = far as u32;
-                    sp += 1;
+                    stack.push(far as u32);
                     current = near;
                     continue;
                 }
             }
-            if sp == 0 {
-                break;
+            match stack.pop() {
+                Some(n) => current = n as usize,
+                None => break,
             }
-            sp -= 1;
-            current = stack[sp] as usize;
         }
         best
     }

@@ -49,6 +49,7 @@ pub mod ray;
 pub mod raygen;
 pub mod shapes;
 mod slab;
+mod stack;
 pub mod wide_bvh;
 
 pub use any::AnyAccel;

@@ -19,6 +19,7 @@ use crate::primitives::Primitives;
 use crate::query::{prepare, timed, Accel, BuildStats};
 use crate::ray::RayQuery;
 use crate::slab::SlabRay;
+use crate::stack::Stack;
 
 mod lanes;
 use lanes::LaneRay;
@@ -209,8 +210,7 @@ impl<P: Primitives> WideBvh<P> {
         }
 
         let lanes = LaneRay::new(&SlabRay::new(&ray));
-        let mut stack = [(0u32, 0f32); STACK_SIZE * (WIDTH - 1) + 1];
-        let mut sp = 0usize;
+        let mut stack: Stack<(u32, f32), { STACK_SIZE * (WIDTH - 1) + 1 }> = Stack::new();
         let mut current = 0u32;
         loop {
             let node = &self.nodes[current as usize];
@@ -244,8 +244,7 @@ impl<P: Primitives> WideBvh<P> {
                 // Push the farther ones, farthest first, and descend into the nearest.
                 for i in (1..k).rev() {
                     if next[i].1 <= t_max {
-                        stack[sp] = next[i];
-                        sp += 1;
+                        stack.push(next[i]);
                     }
                 }
                 current = next[0].0;
@@ -254,11 +253,9 @@ impl<P: Primitives> WideBvh<P> {
             if !advanced {
                 // Pop the nearest pending node that is not beyond the closest hit.
                 loop {
-                    if sp == 0 {
+                    let Some((n, t)) = stack.pop() else {
                         return best;
-                    }
-                    sp -= 1;
-                    let (n, t) = stack[sp];
+                    };
                     if t <= t_max {
                         current = n;
                         break;
