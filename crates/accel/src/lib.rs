@@ -37,15 +37,18 @@
 pub mod brute;
 pub mod error;
 pub mod float;
+pub mod grid;
 pub mod hit;
 pub mod intersect;
 pub mod offset;
 pub mod primitives;
 pub mod query;
 pub mod ray;
+mod spatial;
 
 pub use brute::BruteForce;
 pub use error::AccelError;
+pub use grid::{Grid, GridOptions};
 pub use hit::{Hit, PrimHit, SurfaceHit};
 pub use offset::{offset_ray_origin, spawn_ray, spawn_ray_between, spawn_ray_to};
 pub use primitives::{Primitives, TriangleTest, Triangles};
