@@ -4,7 +4,10 @@
 use crate::brute::BruteForce;
 use crate::bvh::Bvh;
 use crate::error::AccelError;
+use crate::grid::{Grid, GridOptions};
 use crate::hit::Hit;
+use crate::kdtree::{KdTree, KdTreeOptions};
+use crate::octree::{Octree, OctreeOptions};
 use crate::primitives::Primitives;
 use crate::query::{Accel, AccelKind, BuildStats};
 use crate::ray::RayQuery;
@@ -19,6 +22,12 @@ pub enum AnyAccel<P: Primitives> {
     Bvh(Bvh<P>),
     /// [`WideBvh`].
     WideBvh(WideBvh<P>),
+    /// [`KdTree`].
+    KdTree(KdTree<P>),
+    /// [`Grid`].
+    Grid(Grid<P>),
+    /// [`Octree`].
+    Octree(Octree<P>),
 }
 
 impl<P: Primitives> AnyAccel<P> {
@@ -31,13 +40,9 @@ impl<P: Primitives> AnyAccel<P> {
             AccelKind::Brute => AnyAccel::Brute(BruteForce::build(prims)),
             AccelKind::Bvh => AnyAccel::Bvh(Bvh::build(prims)?),
             AccelKind::WideBvh => AnyAccel::WideBvh(WideBvh::build(prims)?),
-            AccelKind::KdTree | AccelKind::Grid | AccelKind::Octree => {
-                return Err(AccelError::InvalidOption {
-                    option: "kind",
-                    value: kind.name().to_string(),
-                    expected: "brute, bvh or wide-bvh",
-                })
-            }
+            AccelKind::KdTree => AnyAccel::KdTree(KdTree::build(prims, &KdTreeOptions::default())?),
+            AccelKind::Grid => AnyAccel::Grid(Grid::build(prims, &GridOptions::default())?),
+            AccelKind::Octree => AnyAccel::Octree(Octree::build(prims, &OctreeOptions::default())?),
         })
     }
 
@@ -47,6 +52,9 @@ impl<P: Primitives> AnyAccel<P> {
             AnyAccel::Brute(_) => AccelKind::Brute,
             AnyAccel::Bvh(_) => AccelKind::Bvh,
             AnyAccel::WideBvh(_) => AccelKind::WideBvh,
+            AnyAccel::KdTree(_) => AccelKind::KdTree,
+            AnyAccel::Grid(_) => AccelKind::Grid,
+            AnyAccel::Octree(_) => AccelKind::Octree,
         }
     }
 }
@@ -57,6 +65,9 @@ macro_rules! dispatch {
             AnyAccel::Brute($a) => $e,
             AnyAccel::Bvh($a) => $e,
             AnyAccel::WideBvh($a) => $e,
+            AnyAccel::KdTree($a) => $e,
+            AnyAccel::Grid($a) => $e,
+            AnyAccel::Octree($a) => $e,
         }
     };
 }
