@@ -6,6 +6,7 @@
 //! wrapped on its way up.
 
 mod info;
+mod raycast;
 
 use anyhow::bail;
 use clap::{Args, Parser, Subcommand, ValueEnum};
@@ -43,6 +44,23 @@ enum Command {
         after_help = "Examples:\n  luxel mesh info bunny.obj\n  luxel mesh convert bunny.obj bunny.ply"
     )]
     Mesh(MeshCommand),
+    /// Cast rays from a .npy file at a mesh; write the hits as .npz.
+    #[command(
+        after_help = "Examples:\n  luxel raycast bunny.obj rays.npy -o hits.npz\n  luxel raycast bunny.obj shadow.npy -o occluded.npz --any-hit --accel kdtree"
+    )]
+    Raycast(raycast::RaycastArgs),
+    /// Measure luxel's speed.
+    #[command(subcommand)]
+    Bench(BenchCommand),
+}
+
+#[derive(Subcommand, Debug)]
+enum BenchCommand {
+    /// Build time, memory and rays per second of every accelerator on a mesh.
+    #[command(
+        after_help = "Examples:\n  luxel bench accel bunny.obj\n  luxel bench accel ogre.obj --kind random --json\n  luxel bench accel bunny.obj --accel wide-bvh,kdtree --write-rays rays.npy"
+    )]
+    Accel(raycast::BenchAccelArgs),
 }
 
 #[derive(Subcommand, Debug)]
@@ -252,6 +270,8 @@ fn run(cli: &Cli) -> anyhow::Result<()> {
             Ok(())
         }
         Command::Mesh(MeshCommand::Convert(a)) => convert(a, &read(a.from), cli.quiet),
+        Command::Raycast(a) => raycast::raycast(a, &read(None), cli.quiet),
+        Command::Bench(BenchCommand::Accel(a)) => raycast::bench_accel(a, &read(None), cli.quiet),
     }
 }
 

@@ -1,0 +1,469 @@
+//! `luxel raycast` and `luxel bench accel`: ray queries against a mesh from the command line.
+
+use crate::{usage, warn, Stdout};
+use anyhow::{bail, Context};
+use clap::{Args, ValueEnum};
+use luxel_accel::{Accel, AccelKind, AnyAccel, Hit, Ray, RayQuery, Triangles};
+use luxel_io::npy::{NpyArray, NpyData};
+use luxel_io::MeshReadOptions;
+use luxel_math::{Bounds3, Point3, Vector3};
+use std::io::Write;
+use std::path::{Path, PathBuf};
+use std::time::Instant;
+
+/// The `--accel` values.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, ValueEnum)]
+pub(crate) enum AccelArg {
+    /// Binary BVH, binned SAH.
+    Bvh,
+    /// 4-wide BVH (the fastest).
+    WideBvh,
+    /// SAH KD-tree.
+    Kdtree,
+    /// Uniform grid, 3D-DDA.
+    Grid,
+    /// Octree.
+    Octree,
+    /// Every ray against every triangle.
+    Brute,
+}
+
+impl From<AccelArg> for AccelKind {
+    fn from(a: AccelArg) -> Self {
+        match a {
+            AccelArg::Bvh => AccelKind::Bvh,
+            AccelArg::WideBvh => AccelKind::WideBvh,
+            AccelArg::Kdtree => AccelKind::KdTree,
+            AccelArg::Grid => AccelKind::Grid,
+            AccelArg::Octree => AccelKind::Octree,
+            AccelArg::Brute => AccelKind::Brute,
+        }
+    }
+}
+
+#[derive(Args, Debug)]
+pub(crate) struct RaycastArgs {
+    /// The mesh (.obj or .ply); polygons are triangulated in face order.
+    mesh: PathBuf,
+    /// Rays: an N×6 (origin, direction) or N×8 (..., t_min, t_max) float32 .npy array.
+    rays: PathBuf,
+    /// Output .npz with arrays t (float32, inf on a miss), prim (int64, -1 on a miss), u, v
+    /// (float32 barycentrics of the triangle's second and third vertices).
+    #[arg(short, long)]
+    output: PathBuf,
+    /// The acceleration structure.
+    #[arg(long, value_enum, default_value = "wide-bvh")]
+    accel: AccelArg,
+    /// Report whichever hit is found first (occlusion), not the closest.
+    #[arg(long)]
+    any_hit: bool,
+    /// Worker threads (default: all cores).
+    #[arg(long, value_parser = clap::value_parser!(u16).range(1..))]
+    threads: Option<u16>,
+}
+
+/// The kinds of ray sets `bench accel` casts.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, ValueEnum)]
+pub(crate) enum RayKind {
+    /// Pinhole camera rays framing the mesh (coherent), closest hit.
+    Camera,
+    /// Origins uniform in the bounding box, directions uniform (incoherent), closest hit.
+    Random,
+    /// From surface points to a light above the mesh, any hit (occlusion).
+    Shadow,
+}
+
+#[derive(Args, Debug)]
+pub(crate) struct BenchAccelArgs {
+    /// The mesh (.obj or .ply).
+    mesh: PathBuf,
+    /// Number of rays.
+    #[arg(long, default_value_t = 1_000_000, value_parser = clap::value_parser!(u64).range(1..=100_000_000))]
+    rays: u64,
+    /// Which rays to cast.
+    #[arg(long, value_enum, default_value = "camera")]
+    kind: RayKind,
+    /// Threads for the all-threads measurement (default: all cores).
+    #[arg(long, value_parser = clap::value_parser!(u16).range(1..))]
+    threads: Option<u16>,
+    /// Accelerators to measure (comma-separated; default: all).
+    #[arg(long, value_enum, value_delimiter = ',')]
+    accel: Vec<AccelArg>,
+    /// Runs of each measurement; the median is reported.
+    #[arg(long, default_value_t = 3, value_parser = clap::value_parser!(u32).range(1..=100))]
+    repeat: u32,
+    /// Seed of the ray set.
+    #[arg(long, default_value_t = 1)]
+    seed: u64,
+    /// Print JSON: one object per accelerator.
+    #[arg(long)]
+    json: bool,
+    /// Also write the rays cast as an N×8 float32 .npy (origin, direction, t_min, t_max), for
+    /// casting the same rays with other tools.
+    #[arg(long, value_name = "RAYS.npy")]
+    write_rays: Option<PathBuf>,
+}
+
+/// Brute force casts at most this many rays in `bench accel` (it is O(n) per ray).
+const BRUTE_RAY_CAP: usize = 10_000;
+
+/// The mesh as triangles: positions and index triples in face order (polygons triangulated).
+fn load_triangles(
+    path: &Path,
+    read: &MeshReadOptions,
+    quiet: bool,
+) -> anyhow::Result<(Vec<Point3>, Vec<[u32; 3]>)> {
+    let (_, file) = crate::load(path, read, quiet)?;
+    let mesh = luxel_geometry::triangulate(&file.mesh)?;
+    let indices: Vec<[u32; 3]> = mesh
+        .corner_positions()
+        .chunks_exact(3)
+        .map(|c| [c[0], c[1], c[2]])
+        .collect();
+    Ok((mesh.positions().to_vec(), indices))
+}
+
+/// A pool of `threads` workers (all cores when `None`).
+fn pool(threads: Option<u16>) -> anyhow::Result<rayon::ThreadPool> {
+    let mut b = rayon::ThreadPoolBuilder::new();
+    if let Some(t) = threads {
+        b = b.num_threads(usize::from(t));
+    }
+    b.build().context("cannot start worker threads")
+}
+
+fn check_output_path(path: &Path, ext: &str) -> anyhow::Result<()> {
+    if path.extension().and_then(|e| e.to_str()) != Some(ext) {
+        bail!(usage(format!(
+            "{}: the output must be a .{ext} file",
+            path.display()
+        )));
+    }
+    let folder = match path.parent() {
+        Some(p) if !p.as_os_str().is_empty() => p,
+        _ => Path::new("."),
+    };
+    if !folder.is_dir() {
+        bail!(
+            "{}: cannot write: the folder '{}' does not exist",
+            path.display(),
+            folder.display()
+        );
+    }
+    if path.is_dir() {
+        bail!("{}: cannot write: it is a folder", path.display());
+    }
+    Ok(())
+}
+
+/// Rays from an N×6 or N×8 array of float32 (float64 is accepted and rounded).
+fn rays_from_array(path: &Path, a: &NpyArray) -> anyhow::Result<Vec<RayQuery>> {
+    let shape = a.shape();
+    let cols = match shape {
+        [_, c @ (6 | 8)] => *c,
+        _ => bail!(
+            "{}: expected an N×6 (origin, direction) or N×8 (origin, direction, t_min, t_max) \
+             array, found shape {shape:?}",
+            path.display()
+        ),
+    };
+    let values: Vec<f32> = match a.data() {
+        NpyData::F32(v) => v.clone(),
+        NpyData::F64(v) => v.iter().map(|&x| x as f32).collect(),
+        other => bail!(
+            "{}: expected float32 rays, found {}",
+            path.display(),
+            dtype_name(other)
+        ),
+    };
+    Ok(values
+        .chunks_exact(cols)
+        .map(|r| {
+            let ray = Ray::new(
+                Point3::new(r[0], r[1], r[2]),
+                Vector3::new(r[3], r[4], r[5]),
+            );
+            if cols == 8 {
+                RayQuery::with_range(ray, r[6], r[7])
+            } else {
+                RayQuery::new(ray)
+            }
+        })
+        .collect())
+}
+
+fn dtype_name(d: &NpyData) -> &'static str {
+    match d {
+        NpyData::F32(_) => "float32",
+        NpyData::F64(_) => "float64",
+        NpyData::I64(_) => "int64",
+        NpyData::I32(_) => "int32",
+        NpyData::U32(_) => "uint32",
+        NpyData::U8(_) => "uint8",
+        NpyData::Bool(_) => "bool",
+    }
+}
+
+/// Why a query can have no hit, for the warning about invalid rows.
+fn invalid_reason(q: &RayQuery) -> Option<&'static str> {
+    if !q.ray.origin.is_finite() {
+        Some("the origin is not finite")
+    } else if !q.ray.dir.is_finite() {
+        Some("the direction is not finite")
+    } else if !q.ray.is_valid() {
+        Some("the direction is zero")
+    } else if q.t_min.is_nan() || q.t_max.is_nan() {
+        Some("t_min or t_max is NaN")
+    } else if q.t_min > q.t_max {
+        Some("t_min > t_max")
+    } else {
+        None
+    }
+}
+
+pub(crate) fn raycast(a: &RaycastArgs, read: &MeshReadOptions, quiet: bool) -> anyhow::Result<()> {
+    check_output_path(&a.output, "npz")?;
+    let pool = pool(a.threads)?;
+    let array = luxel_io::npy::read_npy_file(&a.rays)?;
+    let queries = rays_from_array(&a.rays, &array)?;
+    drop(array);
+    let invalid: Vec<(usize, &str)> = queries
+        .iter()
+        .enumerate()
+        .filter_map(|(i, q)| invalid_reason(q).map(|r| (i, r)))
+        .collect();
+    if let Some(&(row, reason)) = invalid.first() {
+        warn(
+            quiet,
+            &format!(
+                "{}: {} of {} rays cannot hit anything and report misses (first: row {row}: \
+                 {reason})",
+                a.rays.display(),
+                invalid.len(),
+                queries.len()
+            ),
+        );
+    }
+    let (positions, indices) = load_triangles(&a.mesh, read, quiet)?;
+    let tris = Triangles::new(&positions, &indices)?;
+    let hits = pool.install(|| -> anyhow::Result<Vec<Option<Hit>>> {
+        let accel = AnyAccel::build(a.accel.into(), tris)?;
+        Ok(if a.any_hit {
+            accel.any_hits(&queries)
+        } else {
+            accel.closest_hits(&queries)
+        })
+    })?;
+    let n = hits.len();
+    let mut t = Vec::with_capacity(n);
+    let mut prim = Vec::with_capacity(n);
+    let mut u = Vec::with_capacity(n);
+    let mut v = Vec::with_capacity(n);
+    for h in &hits {
+        match h {
+            Some(h) => {
+                t.push(h.t);
+                prim.push(i64::from(h.prim));
+                u.push(h.u);
+                v.push(h.v);
+            }
+            None => {
+                t.push(f32::INFINITY);
+                prim.push(-1);
+                u.push(0.0);
+                v.push(0.0);
+            }
+        }
+    }
+    let arr = |d: NpyData| NpyArray::new(vec![n], d);
+    let (t, prim, u, v) = (
+        arr(NpyData::F32(t))?,
+        arr(NpyData::I64(prim))?,
+        arr(NpyData::F32(u))?,
+        arr(NpyData::F32(v))?,
+    );
+    luxel_io::npz::write_npz_file(
+        &a.output,
+        &[("t", &t), ("prim", &prim), ("u", &u), ("v", &v)],
+    )?;
+    Ok(())
+}
+
+/// One accelerator's measurements.
+#[derive(Debug, serde::Serialize)]
+struct BenchRow {
+    accel: &'static str,
+    build_ms: f64,
+    memory_bytes: usize,
+    mrays_1_thread: f64,
+    mrays_all_threads: f64,
+    threads: usize,
+    rays: usize,
+    hits: usize,
+    nodes: usize,
+    leaves: usize,
+    max_depth: usize,
+    references: usize,
+    mean_leaf_size: f64,
+}
+
+fn median(mut v: Vec<f64>) -> f64 {
+    v.sort_by(f64::total_cmp);
+    v[v.len() / 2]
+}
+
+pub(crate) fn bench_accel(
+    a: &BenchAccelArgs,
+    read: &MeshReadOptions,
+    quiet: bool,
+) -> anyhow::Result<()> {
+    if let Some(p) = &a.write_rays {
+        check_output_path(p, "npy")?;
+    }
+    let all = pool(a.threads)?;
+    let one = pool(Some(1))?;
+    let (positions, indices) = load_triangles(&a.mesh, read, quiet)?;
+    let tris = Triangles::new(&positions, &indices)?;
+    let bounds = positions
+        .iter()
+        .fold(Bounds3::EMPTY, |b, &p| b.union_point(p));
+    let n = usize::try_from(a.rays).unwrap_or(usize::MAX);
+    let queries = all.install(|| match a.kind {
+        RayKind::Camera => luxel_accel::raygen::camera_rays(bounds, n, a.seed),
+        RayKind::Random => luxel_accel::raygen::random_rays(bounds, n, a.seed),
+        RayKind::Shadow => luxel_accel::raygen::shadow_rays(&tris, n, a.seed),
+    });
+    if queries.is_empty() {
+        bail!(
+            "{}: the mesh has no triangles to cast rays at",
+            a.mesh.display()
+        );
+    }
+    if let Some(p) = &a.write_rays {
+        let flat: Vec<f32> = queries
+            .iter()
+            .flat_map(|q| {
+                let (o, d) = (q.ray.origin, q.ray.dir);
+                [o.x, o.y, o.z, d.x, d.y, d.z, q.t_min, q.t_max]
+            })
+            .collect();
+        let arr = NpyArray::new(vec![queries.len(), 8], NpyData::F32(flat))?;
+        luxel_io::npy::write_npy_file(p, &arr)?;
+    }
+    let kinds: Vec<AccelKind> = if a.accel.is_empty() {
+        AccelKind::ALL.to_vec()
+    } else {
+        a.accel.iter().map(|&k| k.into()).collect()
+    };
+    let any = a.kind == RayKind::Shadow;
+    let mut rows = Vec::new();
+    for kind in kinds {
+        if !quiet {
+            let _ = writeln!(std::io::stderr(), "bench: {kind}...");
+        }
+        let mut build_ms = Vec::new();
+        let mut accel = None;
+        for _ in 0..a.repeat {
+            let start = Instant::now();
+            let built = all.install(|| AnyAccel::build(kind, tris))?;
+            build_ms.push(start.elapsed().as_secs_f64() * 1e3);
+            accel = Some(built);
+        }
+        let accel = accel.expect("repeat >= 1");
+        let qs = if kind == AccelKind::Brute {
+            &queries[..queries.len().min(BRUTE_RAY_CAP)]
+        } else {
+            &queries[..]
+        };
+        let cast = |p: &rayon::ThreadPool| -> (f64, usize) {
+            let mut times = Vec::new();
+            let mut hits = 0;
+            for _ in 0..a.repeat {
+                let start = Instant::now();
+                let out = p.install(|| {
+                    if any {
+                        accel.any_hits(qs)
+                    } else {
+                        accel.closest_hits(qs)
+                    }
+                });
+                times.push(start.elapsed().as_secs_f64());
+                hits = out.iter().filter(|h| h.is_some()).count();
+            }
+            (qs.len() as f64 / median(times) / 1e6, hits)
+        };
+        let (m1, hits) = cast(&one);
+        let (mall, _) = cast(&all);
+        let s = accel.stats();
+        rows.push(BenchRow {
+            accel: kind.name(),
+            build_ms: median(build_ms),
+            memory_bytes: s.memory_bytes,
+            mrays_1_thread: m1,
+            mrays_all_threads: mall,
+            threads: all.current_num_threads(),
+            rays: qs.len(),
+            hits,
+            nodes: s.nodes,
+            leaves: s.leaves,
+            max_depth: s.max_depth,
+            references: s.references,
+            mean_leaf_size: s.mean_leaf_size(),
+        });
+    }
+    let mut out = Stdout::new();
+    if a.json {
+        serde_json::to_writer_pretty(&mut out, &rows)?;
+        writeln!(out)?;
+    } else {
+        writeln!(
+            out,
+            "{}: {} triangles, {} {} rays{}",
+            a.mesh.display(),
+            indices.len(),
+            queries.len(),
+            match a.kind {
+                RayKind::Camera => "camera",
+                RayKind::Random => "random",
+                RayKind::Shadow => "shadow (any hit)",
+            },
+            if kinds_has_brute(&rows) {
+                format!(" (brute: the first {BRUTE_RAY_CAP})")
+            } else {
+                String::new()
+            }
+        )?;
+        writeln!(
+            out,
+            "{:<9} {:>9} {:>10} {:>9} {:>6} {:>6} {:>10} {:>12}",
+            "accel",
+            "build ms",
+            "memory MB",
+            "nodes",
+            "depth",
+            "leaf",
+            "Mrays/s 1t",
+            format!("Mrays/s {}t", rows.first().map_or(0, |r| r.threads))
+        )?;
+        for r in &rows {
+            writeln!(
+                out,
+                "{:<9} {:>9.1} {:>10.2} {:>9} {:>6} {:>6.2} {:>10.2} {:>12.2}",
+                r.accel,
+                r.build_ms,
+                r.memory_bytes as f64 / 1e6,
+                r.nodes,
+                r.max_depth,
+                r.mean_leaf_size,
+                r.mrays_1_thread,
+                r.mrays_all_threads
+            )?;
+        }
+    }
+    out.flush()?;
+    Ok(())
+}
+
+fn kinds_has_brute(rows: &[BenchRow]) -> bool {
+    rows.iter().any(|r| r.accel == "brute")
+}
