@@ -6,6 +6,7 @@
 
 use crate::error::AccelError;
 use crate::hit::{PrimHit, SurfaceHit};
+use crate::intersect::ray_triangle::coverage_candidates;
 use crate::intersect::ray_triangle::{
     intersect_triangle, intersect_triangle_moller_trumbore, triangle_surface,
 };
@@ -21,6 +22,10 @@ pub trait Primitives: Sync {
     /// that a leaf's primitives lie next to each other in memory (for triangles: the three
     /// corners, not their indices).
     type Leaf: Copy + Send + Sync + std::fmt::Debug;
+
+    /// One to four primitives' leaf data packed to be tested together (for triangles: four
+    /// lanes of structure-of-arrays, for SIMD); the 4-wide BVH stores its leaves as packets.
+    type Packet: Copy + Send + Sync + std::fmt::Debug;
 
     /// The number of primitives (at most `u32::MAX`).
     fn len(&self) -> usize;
@@ -47,6 +52,24 @@ pub trait Primitives: Sync {
         t_min: f32,
         t_max: f32,
     ) -> Option<PrimHit>;
+
+    /// Packs the first (up to) four of `leaves`; an empty slice gives a packet whose lanes
+    /// [`Self::intersect_packet`] is never asked about.
+    fn pack(&self, leaves: &[Self::Leaf]) -> Self::Packet;
+
+    /// The closest intersection with the first `count` (at most 4) primitives of `packet`
+    /// within `[t_min, *t_max]`, or with `any` the first found: the lane and the hit, with
+    /// `*t_max` shrunk to the hit's `t`. It must find exactly what [`Self::intersect_leaf`]
+    /// finds on each lane.
+    fn intersect_packet(
+        &self,
+        packet: &Self::Packet,
+        count: usize,
+        ray: &PreparedRay,
+        t_min: f32,
+        t_max: &mut f32,
+        any: bool,
+    ) -> Option<(usize, PrimHit)>;
 
     /// The intersection of `ray` with primitive `index` with `t_min <= t <= t_max`.
     fn intersect(
@@ -155,8 +178,25 @@ impl<'a> Triangles<'a> {
     }
 }
 
+/// Four triangles as structure-of-arrays: `v[vertex][axis][lane]`.
+#[derive(Clone, Copy, Debug)]
+#[repr(C, align(16))]
+pub struct TrianglePacket {
+    v: [[[f32; 4]; 3]; 3],
+}
+
+impl TrianglePacket {
+    /// The corners of lane `lane` (< 4).
+    #[inline(always)]
+    fn triangle(&self, lane: usize) -> [Point3; 3] {
+        let p = |k: usize| Point3::new(self.v[k][0][lane], self.v[k][1][lane], self.v[k][2][lane]);
+        [p(0), p(1), p(2)]
+    }
+}
+
 impl Primitives for Triangles<'_> {
     type Leaf = [Point3; 3];
+    type Packet = TrianglePacket;
 
     #[inline]
     fn len(&self) -> usize {
@@ -176,7 +216,7 @@ impl Primitives for Triangles<'_> {
         self.vertices(index)
     }
 
-    #[inline]
+    #[inline(always)]
     fn intersect_leaf(
         &self,
         leaf: &[Point3; 3],
@@ -196,6 +236,51 @@ impl Primitives for Triangles<'_> {
             u: hit.b1,
             v: hit.b2,
         })
+    }
+
+    fn pack(&self, leaves: &[[Point3; 3]]) -> TrianglePacket {
+        let mut v = [[[0.0; 4]; 3]; 3];
+        for (lane, tri) in leaves.iter().take(4).enumerate() {
+            for (k, p) in tri.iter().enumerate() {
+                v[k][0][lane] = p.x;
+                v[k][1][lane] = p.y;
+                v[k][2][lane] = p.z;
+            }
+        }
+        TrianglePacket { v }
+    }
+
+    #[inline(always)]
+    fn intersect_packet(
+        &self,
+        packet: &TrianglePacket,
+        count: usize,
+        ray: &PreparedRay,
+        t_min: f32,
+        t_max: &mut f32,
+        any: bool,
+    ) -> Option<(usize, PrimHit)> {
+        let count = count.min(4);
+        // The watertight test's coverage half on all four lanes at once rejects most
+        // triangles; the ones it keeps get the full scalar test, so results are exactly the
+        // scalar test's.
+        let mut lanes = match self.test {
+            TriangleTest::Watertight => coverage_candidates(ray, &packet.v),
+            TriangleTest::MollerTrumbore => 0xf,
+        } & ((1u32 << count) - 1);
+        let mut best = None;
+        while lanes != 0 {
+            let lane = lanes.trailing_zeros() as usize;
+            lanes &= lanes - 1;
+            if let Some(h) = self.intersect_leaf(&packet.triangle(lane), ray, t_min, *t_max) {
+                *t_max = h.t;
+                best = Some((lane, h));
+                if any {
+                    break;
+                }
+            }
+        }
+        best
     }
 
     fn surface(&self, index: usize, u: f32, v: f32) -> Option<SurfaceHit> {

@@ -446,6 +446,8 @@ impl<'a> Shapes<'a> {
 
 impl Primitives for Shapes<'_> {
     type Leaf = Shape;
+    /// Up to four shapes (missing lanes are `None`).
+    type Packet = [Option<Shape>; 4];
 
     #[inline]
     fn len(&self) -> usize {
@@ -470,6 +472,36 @@ impl Primitives for Shapes<'_> {
         t_max: f32,
     ) -> Option<PrimHit> {
         leaf.intersect(ray, t_min, t_max)
+    }
+
+    fn pack(&self, leaves: &[Shape]) -> [Option<Shape>; 4] {
+        let mut p = [None; 4];
+        for (slot, s) in p.iter_mut().zip(leaves) {
+            *slot = Some(*s);
+        }
+        p
+    }
+
+    fn intersect_packet(
+        &self,
+        packet: &[Option<Shape>; 4],
+        count: usize,
+        ray: &PreparedRay,
+        t_min: f32,
+        t_max: &mut f32,
+        any: bool,
+    ) -> Option<(usize, PrimHit)> {
+        let mut best = None;
+        for (lane, shape) in packet.iter().take(count).enumerate() {
+            if let Some(h) = shape.as_ref().and_then(|s| s.intersect(ray, t_min, *t_max)) {
+                *t_max = h.t;
+                best = Some((lane, h));
+                if any {
+                    break;
+                }
+            }
+        }
+        best
     }
 
     #[inline]

@@ -34,10 +34,12 @@ const WIDTH: usize = 4;
 struct Node4 {
     /// `[min x, max x, min y, max y, min z, max z]`, each for the four lanes.
     bounds: [[f32; WIDTH]; 6],
-    /// Child node index, or a leaf's first primitive.
+    /// Child node index, or a leaf's first packet.
     child: [u32; WIDTH],
     /// A leaf's primitive count; 0 for an interior child or an empty lane.
-    count: [u32; WIDTH],
+    count: [u16; WIDTH],
+    /// Bit `l` set when lane `l` is a leaf.
+    leaf_mask: u32,
 }
 
 impl Node4 {
@@ -52,6 +54,7 @@ impl Node4 {
         ],
         child: [u32::MAX; WIDTH],
         count: [0; WIDTH],
+        leaf_mask: 0,
     };
 
     fn set_bounds(&mut self, lane: usize, b: Bounds3) {
@@ -71,8 +74,11 @@ pub struct WideBvh<P: Primitives> {
     nodes: Vec<Node4>,
     /// When the whole tree is one leaf (at most `max_leaf_size` primitives), its range.
     root_leaf: Option<(u32, u32)>,
-    refs: Vec<u32>,
-    leaves: Vec<P::Leaf>,
+    /// Leaves as packets of up to four primitives; a leaf lane names its first packet and
+    /// its primitive count.
+    packets: Vec<P::Packet>,
+    /// The primitive index of each packet lane (`u32::MAX` for an unused one).
+    packet_ids: Vec<[u32; 4]>,
     stats: BuildStats,
 }
 
@@ -107,7 +113,9 @@ fn collapse(node: &BuildNode, nodes: &mut Vec<Node4>, depth: usize, stats: &mut 
                 stats.leaves += 1;
                 stats.max_leaf_size = stats.max_leaf_size.max(*count);
                 nodes[index].child[lane] = *start as u32;
-                nodes[index].count[lane] = *count as u32;
+                // At most `max_leaf_size` <= 64.
+                nodes[index].count[lane] = *count as u16;
+                nodes[index].leaf_mask |= 1 << lane;
             }
             BuildNode::Interior { .. } => {
                 let c = collapse(kid, nodes, depth + 1, stats);
@@ -154,19 +162,42 @@ impl<P: Primitives> WideBvh<P> {
                 }
             }
             stats.nodes = nodes.len() + stats.leaves;
-            Ok((nodes, root_leaf, refs, leaves, stats))
+            // Pack each leaf's primitives, four to a packet, and point the leaf at them.
+            let mut packets = Vec::new();
+            let mut packet_ids = Vec::new();
+            let mut pack_range = |start: usize, count: usize| -> u32 {
+                let first = packets.len() as u32;
+                for chunk in (start..start + count).step_by(4) {
+                    let end = (chunk + 4).min(start + count);
+                    packets.push(prims.pack(&leaves[chunk..end]));
+                    let mut ids = [u32::MAX; 4];
+                    ids[..end - chunk].copy_from_slice(&refs[chunk..end]);
+                    packet_ids.push(ids);
+                }
+                first
+            };
+            for node in &mut nodes {
+                for lane in 0..WIDTH {
+                    if node.count[lane] > 0 {
+                        node.child[lane] =
+                            pack_range(node.child[lane] as usize, node.count[lane] as usize);
+                    }
+                }
+            }
+            let root_leaf = root_leaf.map(|(s, c)| (pack_range(s as usize, c as usize), c));
+            Ok((nodes, root_leaf, packets, packet_ids, stats))
         });
-        let (nodes, root_leaf, refs, leaves, mut stats) = built?;
+        let (nodes, root_leaf, packets, packet_ids, mut stats) = built?;
         stats.build_time = build_time;
         stats.memory_bytes = nodes.capacity() * size_of::<Node4>()
-            + refs.capacity() * 4
-            + leaves.capacity() * size_of::<P::Leaf>();
+            + packets.capacity() * size_of::<P::Packet>()
+            + packet_ids.capacity() * size_of::<[u32; 4]>();
         Ok(Self {
             prims,
             nodes,
             root_leaf,
-            refs,
-            leaves,
+            packets,
+            packet_ids,
             stats,
         })
     }
@@ -176,11 +207,6 @@ impl<P: Primitives> WideBvh<P> {
         &self.prims
     }
 
-    #[inline]
-    fn leaf_range(&self, start: u32, count: u32) -> std::ops::Range<usize> {
-        start as usize..start as usize + count as usize
-    }
-
     fn traverse(&self, query: &RayQuery, any: bool) -> Option<Hit> {
         let ray = prepare(query)?;
         let t_min = query.t_min;
@@ -188,21 +214,28 @@ impl<P: Primitives> WideBvh<P> {
         let mut best: Option<Hit> = None;
 
         // Test the primitives of a leaf, shrinking t_max; true when an any-hit query is done.
-        let mut test_leaf = |range: std::ops::Range<usize>, t_max: &mut f32| -> bool {
-            for (leaf, &r) in self.leaves[range.clone()].iter().zip(&self.refs[range]) {
-                if let Some(h) = self.prims.intersect_leaf(leaf, &ray, t_min, *t_max) {
-                    *t_max = h.t;
-                    best = Some(h.on(r));
+        let mut test_leaf = |first: u32, count: u32, t_max: &mut f32| -> bool {
+            let mut remaining = count as usize;
+            let mut p = first as usize;
+            while remaining > 0 {
+                let n = remaining.min(4);
+                if let Some((lane, h)) =
+                    self.prims
+                        .intersect_packet(&self.packets[p], n, &ray, t_min, t_max, any)
+                {
+                    best = Some(h.on(self.packet_ids[p][lane]));
                     if any {
                         return true;
                     }
                 }
+                remaining -= n;
+                p += 1;
             }
             false
         };
 
-        if let Some((start, count)) = self.root_leaf {
-            test_leaf(self.leaf_range(start, count), &mut t_max);
+        if let Some((first, count)) = self.root_leaf {
+            test_leaf(first, count, &mut t_max);
             return best;
         }
         if self.nodes.is_empty() {
@@ -215,44 +248,70 @@ impl<P: Primitives> WideBvh<P> {
         loop {
             let node = &self.nodes[current as usize];
             let (tn, hit_mask) = lanes.test(&node.bounds, t_min, t_max);
-            // Children to descend, nearest first after sorting.
-            let mut next = [(0u32, 0f32); WIDTH];
-            let mut k = 0;
-            let mut mask = hit_mask;
-            while mask != 0 {
-                let l = mask.trailing_zeros() as usize;
-                mask &= mask - 1;
-                if node.count[l] > 0 {
-                    if test_leaf(self.leaf_range(node.child[l], node.count[l]), &mut t_max) {
-                        return best;
-                    }
-                } else {
-                    next[k] = (node.child[l], tn[l]);
-                    k += 1;
+            // Leaves first, in lane order: they shrink t_max before the children are ordered.
+            let mut leaves = hit_mask & node.leaf_mask;
+            while leaves != 0 {
+                let l = leaves.trailing_zeros() as usize;
+                leaves &= leaves - 1;
+                if test_leaf(node.child[l], u32::from(node.count[l]), &mut t_max) {
+                    return best;
                 }
             }
-            // Insertion sort by entry distance (at most four).
-            for i in 1..k {
-                let mut j = i;
-                while j > 0 && next[j - 1].1 > next[j].1 {
-                    next.swap(j - 1, j);
-                    j -= 1;
-                }
-            }
-            let mut advanced = false;
-            if k > 0 && next[0].1 <= t_max {
-                // Push the farther ones, farthest first, and descend into the nearest.
-                for i in (1..k).rev() {
-                    if next[i].1 <= t_max {
-                        stack.push(next[i]);
+            // Then the interior children, nearest first; the common cases of one and two
+            // children without a sort.
+            let mut inner = hit_mask & !node.leaf_mask;
+            let mut next = None;
+            match inner.count_ones() {
+                0 => {}
+                1 => {
+                    let l = inner.trailing_zeros() as usize;
+                    if tn[l] <= t_max {
+                        next = Some(node.child[l]);
                     }
                 }
-                current = next[0].0;
-                advanced = true;
+                2 => {
+                    let a = inner.trailing_zeros() as usize;
+                    let b = (inner & (inner - 1)).trailing_zeros() as usize;
+                    let (near, far) = if tn[b] < tn[a] { (b, a) } else { (a, b) };
+                    if tn[far] <= t_max {
+                        stack.push((node.child[far], tn[far]));
+                    }
+                    if tn[near] <= t_max {
+                        next = Some(node.child[near]);
+                    }
+                }
+                _ => {
+                    let mut kids = [(0u32, 0f32); WIDTH];
+                    let mut k = 0;
+                    while inner != 0 {
+                        let l = inner.trailing_zeros() as usize;
+                        inner &= inner - 1;
+                        kids[k] = (node.child[l], tn[l]);
+                        k += 1;
+                    }
+                    // Insertion sort by entry distance (three or four).
+                    for i in 1..k {
+                        let mut j = i;
+                        while j > 0 && kids[j - 1].1 > kids[j].1 {
+                            kids.swap(j - 1, j);
+                            j -= 1;
+                        }
+                    }
+                    // Push the farther ones, farthest first; descend into the nearest.
+                    for &kid in kids[1..k].iter().rev() {
+                        if kid.1 <= t_max {
+                            stack.push(kid);
+                        }
+                    }
+                    if kids[0].1 <= t_max {
+                        next = Some(kids[0].0);
+                    }
+                }
             }
-            if !advanced {
-                // Pop the nearest pending node that is not beyond the closest hit.
-                loop {
+            match next {
+                Some(n) => current = n,
+                None => loop {
+                    // Pop the nearest pending node that is not beyond the closest hit.
                     let Some((n, t)) = stack.pop() else {
                         return best;
                     };
@@ -260,7 +319,7 @@ impl<P: Primitives> WideBvh<P> {
                         current = n;
                         break;
                     }
-                }
+                },
             }
         }
     }

@@ -229,6 +229,69 @@ pub fn triangle_surface(p0: Point3, p1: Point3, p2: Point3, b: [f32; 3]) -> Opti
     })
 }
 
+/// The coverage half of [`intersect_triangle`] on four triangles at once, as a filter: bit
+/// `i` is set unless lane `i` surely misses. `v[vertex][axis][lane]` holds the corners.
+///
+/// The three edge functions are computed with the same `f32` operations in the same order
+/// as the scalar test, so each lane's values are bit-identical to it; a lane is rejected
+/// only where the scalar test rejects it too (mixed signs and no exact zero, which the
+/// scalar test would re-evaluate in `f64`). Running the scalar test on the lanes that remain
+/// therefore gives exactly the scalar results, and the same watertightness.
+#[cfg(target_arch = "x86_64")]
+#[inline]
+#[must_use]
+pub(crate) fn coverage_candidates(ray: &PreparedRay, v: &[[[f32; 4]; 3]; 3]) -> u32 {
+    use std::arch::x86_64::*;
+    let [kx, ky, kz] = ray.k;
+    let [sx, sy, _] = ray.shear;
+    let o = ray.ray().origin;
+    // SAFETY: SSE and SSE2 are part of the x86-64 baseline; every load reads the four
+    // initialized `f32`s of a `[f32; 4]`, unaligned (no alignment requirement).
+    unsafe {
+        let (ox, oy, oz) = (_mm_set1_ps(o[kx]), _mm_set1_ps(o[ky]), _mm_set1_ps(o[kz]));
+        let (sx, sy) = (_mm_set1_ps(sx), _mm_set1_ps(sy));
+        let sheared = |k: usize| {
+            // Translate (a = p - o), then shear (ax = a[kx] + sx * a[kz]), as the scalar test.
+            let z = _mm_sub_ps(_mm_loadu_ps(v[k][kz].as_ptr()), oz);
+            let x = _mm_sub_ps(_mm_loadu_ps(v[k][kx].as_ptr()), ox);
+            let y = _mm_sub_ps(_mm_loadu_ps(v[k][ky].as_ptr()), oy);
+            (
+                _mm_add_ps(x, _mm_mul_ps(sx, z)),
+                _mm_add_ps(y, _mm_mul_ps(sy, z)),
+            )
+        };
+        let (ax, ay) = sheared(0);
+        let (bx, by) = sheared(1);
+        let (cx, cy) = sheared(2);
+        let e0 = _mm_sub_ps(_mm_mul_ps(bx, cy), _mm_mul_ps(by, cx));
+        let e1 = _mm_sub_ps(_mm_mul_ps(cx, ay), _mm_mul_ps(cy, ax));
+        let e2 = _mm_sub_ps(_mm_mul_ps(ax, by), _mm_mul_ps(ay, bx));
+        let zero = _mm_setzero_ps();
+        let any_neg = _mm_or_ps(
+            _mm_or_ps(_mm_cmplt_ps(e0, zero), _mm_cmplt_ps(e1, zero)),
+            _mm_cmplt_ps(e2, zero),
+        );
+        let any_pos = _mm_or_ps(
+            _mm_or_ps(_mm_cmpgt_ps(e0, zero), _mm_cmpgt_ps(e1, zero)),
+            _mm_cmpgt_ps(e2, zero),
+        );
+        let any_zero = _mm_or_ps(
+            _mm_or_ps(_mm_cmpeq_ps(e0, zero), _mm_cmpeq_ps(e1, zero)),
+            _mm_cmpeq_ps(e2, zero),
+        );
+        let rejected = _mm_andnot_ps(any_zero, _mm_and_ps(any_neg, any_pos));
+        !(_mm_movemask_ps(rejected) as u32) & 0xf
+    }
+}
+
+/// Without SSE every lane is a candidate: the scalar test decides.
+#[cfg(not(target_arch = "x86_64"))]
+#[inline]
+#[must_use]
+pub(crate) fn coverage_candidates(_ray: &PreparedRay, _v: &[[[f32; 4]; 3]; 3]) -> u32 {
+    0xf
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
@@ -606,5 +669,52 @@ mod tests {
         }
         eprintln!("fan, {rays} rays at the apex and spokes: watertight leaks {wt_leaks}, Möller–Trumbore leaks {mt_leaks}");
         assert_eq!(wt_leaks, 0);
+    }
+
+    #[test]
+    fn the_four_lane_filter_never_rejects_a_hit() {
+        use luxel_math::Rng;
+        let mut rng = Rng::for_sample(11, 0, 0);
+        let mut r = |s: f32| (rng.uniform_f32() - 0.5) * s;
+        let (mut hits, mut rejected) = (0, 0);
+        for case in 0..20_000 {
+            let c = Point3::new(r(2.0), r(2.0), r(2.0));
+            let s = if case % 3 == 0 { 1.0 } else { 0.2 };
+            let mut tris: Vec<[Point3; 3]> = (0..4)
+                .map(|_| [0, 1, 2].map(|_| c + Vector3::new(r(s), r(s), r(s))))
+                .collect();
+            // Half the time lanes 0 and 1 share an edge, and the ray aims at its middle.
+            let target = if case % 2 == 0 {
+                tris[1][0] = tris[0][0];
+                tris[1][1] = tris[0][1];
+                tris[0][0].lerp(tris[0][1], 0.5)
+            } else {
+                c
+            };
+            let mut v = [[[0.0; 4]; 3]; 3];
+            for (lane, t) in tris.iter().enumerate() {
+                for (k, p) in t.iter().enumerate() {
+                    v[k][0][lane] = p.x;
+                    v[k][1][lane] = p.y;
+                    v[k][2][lane] = p.z;
+                }
+            }
+            let o = Point3::new(r(6.0), r(6.0), r(6.0));
+            let ray = PreparedRay::new(Ray::new(o, target - o)).unwrap();
+            let mask = coverage_candidates(&ray, &v);
+            for (lane, t) in tris.iter().enumerate() {
+                if intersect_triangle(&ray, t[0], t[1], t[2], 0.0, f32::INFINITY).is_some() {
+                    hits += 1;
+                    assert!(mask & (1 << lane) != 0, "case {case}: lane {lane} filtered");
+                } else if mask & (1 << lane) == 0 {
+                    rejected += 1;
+                }
+            }
+        }
+        // And it does its job: most misses are rejected.
+        assert!(
+            hits > 5000 && rejected > 30_000,
+            "{hits} hits, {rejected} rejected"
+        );
     }
 }
