@@ -560,7 +560,7 @@ impl NpyReadError {
 }
 
 /// A shape as Python writes a tuple: `()`, `(3,)`, `(2, 3)`.
-pub(crate) fn fmt_shape(shape: &[usize]) -> String {
+fn fmt_shape(shape: &[usize]) -> String {
     match shape {
         [] => "()".into(),
         [n] => format!("({n},)"),
