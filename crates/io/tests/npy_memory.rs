@@ -9,6 +9,16 @@ use luxel_testkit::alloc;
 #[global_allocator]
 static GLOBAL: luxel_testkit::CountingAllocator = luxel_testkit::CountingAllocator;
 
+/// The allocator's counts are for the whole process: tests that measure, or allocate much,
+/// hold this lock so that they do not run while another measures.
+static SERIAL: std::sync::Mutex<()> = std::sync::Mutex::new(());
+
+fn serial() -> std::sync::MutexGuard<'static, ()> {
+    SERIAL
+        .lock()
+        .unwrap_or_else(std::sync::PoisonError::into_inner)
+}
+
 /// The peak heap `f` took beyond what was live before.
 fn peak_of<T>(f: impl FnOnce() -> T) -> (T, usize) {
     let base = alloc::reset_peak();
@@ -89,6 +99,7 @@ const LIMIT: usize = 64 << 10;
 
 #[test]
 fn npy_headers_promising_terabytes_allocate_nothing_for_them() {
+    let _serial = serial();
     // 2^40 float64s over 8 bytes of data.
     let bytes = npy_file(
         "{'descr': '<f8', 'fortran_order': False, 'shape': (1099511627776,), }",
@@ -116,6 +127,7 @@ fn npy_headers_promising_terabytes_allocate_nothing_for_them() {
 
 #[test]
 fn zip_bombs_stop_at_the_declared_size() {
+    let _serial = serial();
     // 64 MiB of zeros deflate to about 64 KiB; the directory declares 1000 bytes.
     let zeros = vec![0u8; 64 << 20];
     let deflated = miniz_oxide::deflate::compress_to_vec(&zeros, 9);
@@ -135,6 +147,7 @@ fn zip_bombs_stop_at_the_declared_size() {
 
 #[test]
 fn a_large_declared_size_allocates_only_what_inflating_produces() {
+    let _serial = serial();
     // 100 KiB of noise declared to inflate to 100 MiB (within deflate's 1032 to 1): the
     // stream fails early, and the output never grows towards the declared size.
     let junk = noise(100 << 10);
