@@ -714,7 +714,8 @@ fn box_distance_squared(b: &Bounds3, p: Point3) -> f32 {
 impl Bvh<Triangles<'_>> {
     /// The nearest surface point to `p` within `max_distance` (inclusive): the point, its
     /// triangle, barycentrics and distance; `None` if no triangle is that close, or for a
-    /// non-finite `p` or a negative or NaN `max_distance`. Nearest child first with pruning
+    /// non-finite `p` or a negative or NaN `max_distance`, or when the distance would overflow
+    /// `f32` (beyond about 1.8e19). Nearest child first with pruning
     /// by the best distance so far: O(log n) for points near the surface.
     #[must_use]
     pub fn closest_point(&self, p: Point3, max_distance: f32) -> Option<PointHit> {
@@ -740,7 +741,8 @@ impl Bvh<Triangles<'_>> {
                     {
                         if let Some((q, bary)) = closest_point_on_triangle(p, a, b, c) {
                             let d2 = q.distance_squared(p);
-                            if d2 <= best_d2 {
+                            // An overflowing distance (beyond ~1.8e19) is not a result.
+                            if d2 <= best_d2 && d2.is_finite() {
                                 best_d2 = d2;
                                 best = Some(PointHit {
                                     point: q,

@@ -23,6 +23,10 @@ pub struct PointHit {
 
 /// The point of triangle `abc` nearest to `p`, with its barycentrics `(wa, wb, wc)`; `None`
 /// if any input is not finite.
+///
+/// The point is the barycentric blend `wa a + wb b + wc c` (exact at vertices, unlike
+/// `a + (b - a) s`, which can round far off a long edge) clamped to the triangle's bounding
+/// box, so that it never lies outside the box a BVH prunes with.
 #[must_use]
 pub fn closest_point_on_triangle(
     p: Point3,
@@ -30,6 +34,15 @@ pub fn closest_point_on_triangle(
     b: Point3,
     c: Point3,
 ) -> Option<(Point3, [f32; 3])> {
+    let (_, w) = closest_weights(p, a, b, c)?;
+    let blend = |i: usize| w[0] * a[i] + w[1] * b[i] + w[2] * c[i];
+    let clamp = |i: usize, v: f32| v.clamp(a[i].min(b[i]).min(c[i]), a[i].max(b[i]).max(c[i]));
+    let q = Point3::new(clamp(0, blend(0)), clamp(1, blend(1)), clamp(2, blend(2)));
+    Some((q, w))
+}
+
+/// Ericson's classification; the point it returns is refined by the caller.
+fn closest_weights(p: Point3, a: Point3, b: Point3, c: Point3) -> Option<(Point3, [f32; 3])> {
     if !(p.is_finite() && a.is_finite() && b.is_finite() && c.is_finite()) {
         return None;
     }

@@ -5,11 +5,25 @@
 //! traversal a box is only a culling volume, and missing a flat one would lose its
 //! primitives. This test is inclusive (`t_enter <= t_exit`) and widens `t_exit` by
 //! `1 + 2 gamma(3)`, the bound pbrt-v4 derives for the rounding error of the slab distances
-//! (section 6.8.2), so it never rejects a box the exact ray meets.
+//! (section 6.8.2), so it never rejects a box the exact ray meets; a negative exit (a query
+//! over negative `t`) is divided by that factor instead, which widens it too.
 
 use crate::float::gamma;
 use crate::ray::PreparedRay;
 use luxel_math::Bounds3;
+
+/// `t` moved away from zero by the relative factor `scale`: up for a positive exit, toward
+/// zero for a negative one (a ray queried over negative `t`), so that the exit is
+/// conservative on either side. Infinite and NaN values pass through.
+#[inline(always)]
+pub(crate) fn widen_exit(t: f32, scale: f32) -> f32 {
+    let (a, b) = (t * scale, t * (1.0 / scale));
+    if a > b {
+        a
+    } else {
+        b
+    }
+}
 
 /// Per-ray constants of the slab test.
 #[derive(Clone, Copy, Debug)]
@@ -57,7 +71,7 @@ impl SlabRay {
                 (lo[axis], hi[axis])
             };
             let tn = (near - self.origin[axis]) * self.inv[axis];
-            let tf = (far - self.origin[axis]) * self.inv[axis] * scale;
+            let tf = widen_exit((far - self.origin[axis]) * self.inv[axis], scale);
             // Comparisons, not min/max: a NaN distance leaves the interval as it was.
             if tn > t0 {
                 t0 = tn;

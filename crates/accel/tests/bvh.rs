@@ -90,7 +90,11 @@ fn queries(seed: u64, n: usize, lo: f32, hi: f32) -> Vec<RayQuery> {
     (0..n)
         .map(|i| {
             let ray = Ray::new(point(&mut r, lo, hi), direction(&mut r));
-            if i % 5 == 0 {
+            if i % 11 == 0 {
+                // Negative intervals: the ray's backward half (regression: the slab test's
+                // widened exit once shrank a negative exit and lost boxes; found by fuzzing).
+                RayQuery::with_range(ray, -2.0 - r.uniform_f32(), 0.0)
+            } else if i % 5 == 0 {
                 let a = r.uniform_f32() * 2.0;
                 let b = a + r.uniform_f32() * 2.0;
                 RayQuery::with_range(ray, a, b)

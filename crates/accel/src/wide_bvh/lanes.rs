@@ -40,13 +40,16 @@ impl LaneRay {
             let mut tn = _mm_set1_ps(t_min);
             let mut tf = _mm_set1_ps(t_max);
             let scale = _mm_set1_ps(self.scale);
+            let inv_scale = _mm_set1_ps(1.0 / self.scale);
             for axis in 0..3 {
                 let o = _mm_set1_ps(self.origin[axis]);
                 let inv = _mm_set1_ps(self.inv[axis]);
                 let near_b = _mm_loadu_ps(b[self.near_row[axis]].as_ptr());
                 let far_b = _mm_loadu_ps(b[self.far_row[axis]].as_ptr());
                 let near = _mm_mul_ps(_mm_sub_ps(near_b, o), inv);
-                let far = _mm_mul_ps(_mm_mul_ps(_mm_sub_ps(far_b, o), inv), scale);
+                let tx = _mm_mul_ps(_mm_sub_ps(far_b, o), inv);
+                // Widen the exit away from zero on either side (see `slab::widen_exit`).
+                let far = _mm_max_ps(_mm_mul_ps(tx, scale), _mm_mul_ps(tx, inv_scale));
                 // maxps/minps return the second operand when either is NaN: a NaN distance
                 // leaves the running bound as it was.
                 tn = _mm_max_ps(near, tn);
@@ -71,8 +74,10 @@ impl LaneRay {
             let mut f = t_max;
             for axis in 0..3 {
                 let near = (b[self.near_row[axis]][l] - self.origin[axis]) * self.inv[axis];
-                let far =
-                    (b[self.far_row[axis]][l] - self.origin[axis]) * self.inv[axis] * self.scale;
+                let far = crate::slab::widen_exit(
+                    (b[self.far_row[axis]][l] - self.origin[axis]) * self.inv[axis],
+                    self.scale,
+                );
                 n = if near > n { near } else { n };
                 f = if far < f { far } else { f };
             }
