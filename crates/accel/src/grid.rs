@@ -34,6 +34,11 @@
 //! mailbox (the last 8 primitive indices tested) avoids re-testing a primitive that spans
 //! consecutive cells; it is exact, because `t_hit` only shrinks.
 //!
+//! # Statistics
+//! [`BuildStats::nodes`] counts cells, [`BuildStats::leaves`] the non-empty ones,
+//! `max_depth` is 0, `references` is the length of the reference array, `memory_bytes` the
+//! capacity of the offset and reference arrays.
+//!
 //! Build: `O(n + cells)` per resolution tried (usually one). Query: `O(cells crossed +
 //! references in them)`.
 

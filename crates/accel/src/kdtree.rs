@@ -34,6 +34,11 @@
 //! node the ray's `t` at the plane decides whether it visits the near child, the far one, or
 //! both (pushing the far one). It stops skipping nodes that begin after the best hit.
 //!
+//! # Statistics
+//! [`BuildStats::nodes`] counts every node, [`BuildStats::leaves`] every leaf (empty ones
+//! included); `references` sums the leaves' counts (a single-primitive leaf holds its index
+//! in the node itself); `memory_bytes` is the capacity of the node and index arrays.
+//!
 //! Exactness is as in the [grid](crate::grid): leaves test their primitives over the whole
 //! remaining interval, and comparisons of the plane's `t` with the node's interval are made
 //! conservative by the rounding slack. A ray lying in a splitting plane (direction
@@ -774,6 +779,53 @@ mod tests {
                 let q = RayQuery::new(Ray::new(Point3::new(x, 0.2, 1.0), dir));
                 assert_eq!(tree.closest_hit(&q), brute.closest_hit(&q), "x = {x}");
                 assert_eq!(tree.any_hit(&q).is_some(), brute.closest_hit(&q).is_some());
+            }
+        }
+    }
+
+    #[test]
+    fn parallel_and_sequential_builds_are_identical() {
+        // A 2-D lattice of small triangles, large enough for the parallel path.
+        let mut p = Vec::new();
+        let mut idx = Vec::new();
+        for i in 0..120u32 {
+            for j in 0..120u32 {
+                let (x, y) = (i as f32 * 0.1, j as f32 * 0.1);
+                let z = ((i * 7 + j * 13) % 17) as f32 * 0.05;
+                let k = p.len() as u32;
+                p.extend([
+                    Point3::new(x, y, z),
+                    Point3::new(x + 0.08, y, z + 0.01),
+                    Point3::new(x, y + 0.08, z - 0.01),
+                ]);
+                idx.push([k, k + 1, k + 2]);
+            }
+        }
+        let tris = Triangles::new(&p, &idx).expect("valid");
+        let build = |threads: usize| {
+            rayon::ThreadPoolBuilder::new()
+                .num_threads(threads)
+                .build()
+                .expect("pool")
+                .install(|| KdTree::build(tris, &KdTreeOptions::default()).expect("builds"))
+        };
+        let one = build(1);
+        let four = build(4);
+        assert!(one.nodes.len() > 1000);
+        assert_eq!(one.nodes, four.nodes);
+        assert_eq!(one.prim_ids, four.prim_ids);
+        assert_eq!(one.stats.references, four.stats.references);
+        assert_eq!(one.stats.leaves, four.stats.leaves);
+        // And the tree is well formed: every interior node's children are in range and
+        // after it, and every leaf's indices are in range.
+        for (i, node) in one.nodes.iter().enumerate() {
+            let count = (node.flags >> 2) as usize;
+            if node.flags & 3 == LEAF {
+                if count > 1 {
+                    assert!(node.data as usize + count <= one.prim_ids.len());
+                }
+            } else {
+                assert!(count > i + 1 && count < one.nodes.len(), "node {i}");
             }
         }
     }

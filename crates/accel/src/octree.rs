@@ -15,12 +15,17 @@
 //!   A node has `2^k` children for the `k` axes it splits, stored contiguously.
 //! - A node becomes a leaf when it holds at most `max_leaf` primitives, at depth
 //!   `max_depth`, or when splitting would not help: some child would receive every
-//!   primitive while others receive copies (the split reduces nothing: identical
-//!   primitives, primitives sharing one point), the expected number of primitive tests
+//!   primitive while the split at least doubles the references (it reduces nothing:
+//!   identical primitives, primitives sharing one point), the expected number of primitive tests
 //!   would not drop (`sum_i SA(child_i) / SA(node) * n_i >= n`, the surface area
 //!   heuristic's estimate for a ray crossing the node), or the references would exceed the
 //!   cap `refs_per_prim * n + refs_extra`. Nodes are split breadth first, so when the cap
 //!   binds, it binds on the deepest level rather than starving one side of the tree.
+//!
+//! # Statistics
+//! [`BuildStats::nodes`] counts every node, the empty children of a split included;
+//! [`BuildStats::leaves`] counts every leaf, empty ones included; `memory_bytes` is the
+//! capacity of the node array (8 bytes a node) and of the reference array.
 //!
 //! Build: `O(n)` work per level, at most `max_depth` levels, at most `cap` references alive
 //! at any time, so `O(max_depth * cap)` time and `O(cap)` memory in the worst case.
@@ -464,6 +469,8 @@ fn build_parts<P: Primitives>(prims: &P, opts: &OctreeOptions) -> Result<Parts, 
         stats.max_depth = stats.max_depth.max(w.depth);
         stats.max_leaf_size = stats.max_leaf_size.max(count);
     }
+    nodes.shrink_to_fit();
+    refs.shrink_to_fit();
     stats.nodes = nodes.len();
     stats.references = refs.len();
     stats.memory_bytes = nodes.capacity() * std::mem::size_of::<Node>()
@@ -510,8 +517,11 @@ fn split(
     }
     let sum: usize = children.iter().map(Vec::len).sum();
     let largest = children.iter().map(Vec::len).max().unwrap_or(0);
-    if largest == count && sum > count {
-        // Copies without any reduction.
+    if largest == count && sum >= 2 * count {
+        // Copies without any reduction: some child gets everything, and the split at least
+        // doubles the references (identical primitives, primitives sharing one point). A
+        // cluster that lands in one child with a few large primitives spilling into the
+        // others is still split: the cluster may separate further down.
         return None;
     }
     if live - count + sum > cap {

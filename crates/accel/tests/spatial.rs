@@ -514,6 +514,74 @@ fn tessellated_spheres_agree_with_brute_force() {
 }
 
 #[test]
+fn a_scene_far_from_the_origin_agrees_with_brute_force() {
+    // Coordinates around 1e4 carry rounding errors of 1e-3, a good part of a cell.
+    let mut rng = Rng::new(7, 0);
+    let mut s = uniform_soup(&mut rng, 300);
+    let mut b = Scene::default();
+    box_faces(&mut b, Point3::splat(-0.5), Point3::splat(0.5), 3);
+    let base = s.p.len() as u32;
+    s.p.extend(b.p);
+    s.idx.extend(b.idx.iter().map(|t| t.map(|i| i + base)));
+    let shift = Vector3::new(1.0e4, -2.5e4, 3.0e3);
+    for p in &mut s.p {
+        *p += shift;
+    }
+    check_scene("far from the origin", &s, 8000, 18);
+}
+
+#[test]
+fn huge_coordinates_do_not_break_builds_or_queries() {
+    let mut rng = Rng::new(10, 0);
+    let mut s = uniform_soup(&mut rng, 200);
+    s.tri(
+        Point3::new(-3e38, -3e38, 0.0),
+        Point3::new(3e38, -3e38, 1.0),
+        Point3::new(0.0, 3e38, -1.0),
+    );
+    s.tri(
+        Point3::new(1e30, 1e30, 1e30),
+        Point3::new(1e30, 2e30, 1e30),
+        Point3::new(2e30, 1e30, 1e30),
+    );
+    let prims = s.triangles();
+    let brute = BruteForce::build(prims);
+    let grid = Grid::build(prims, &GridOptions::default()).expect("builds");
+    let octree = Octree::build(prims, &OctreeOptions::default()).expect("builds");
+    let kd = KdTree::build(prims, &KdTreeOptions::default()).expect("builds");
+    let qs: Vec<RayQuery> = (0..2000)
+        .map(|i| {
+            let o = point_in(&mut rng, -2.0, 2.0);
+            let d = if i % 2 == 0 {
+                unit_vector(&mut rng)
+            } else {
+                axis_dir(&mut rng)
+            };
+            RayQuery::new(Ray::new(o, d))
+        })
+        .collect();
+    let want = brute.closest_hits(&qs);
+    // No panic and no hang; where the answers differ it is only by rounding at 1e38,
+    // so only the small triangles (hit within 10 units) are compared exactly.
+    for accel in [&grid as &dyn Accel, &octree, &kd] {
+        let got = accel.closest_hits(&qs);
+        let any = accel.any_hits(&qs);
+        for i in 0..qs.len() {
+            assert_eq!(any[i].is_some(), want[i].is_some(), "{:?}", qs[i]);
+            if want[i].is_some_and(|w| w.prim < 200) {
+                assert!(
+                    closest_mismatch(&prims, &qs[i], got[i], want[i]).is_none(),
+                    "{:?}: {:?} vs {:?}",
+                    qs[i],
+                    got[i],
+                    want[i]
+                );
+            }
+        }
+    }
+}
+
+#[test]
 fn rays_from_inside_a_closed_sphere_always_hit() {
     let mut s = Scene::default();
     sphere(&mut s, Point3::new(0.1, -0.2, 0.3), 2.0, 20, 24);
