@@ -28,11 +28,13 @@
 //! # Layout and traversal
 //! Nodes are 8 bytes, in a flat array in depth-first order (pbrt's `KdAccelNode`): the split
 //! position (or a leaf's primitive index or offset) and one `u32` holding the axis or the
-//! leaf mark in its two low bits and the above child's index (or the leaf's count) above
-//! them; the below child follows its parent. Traversal is front to back with a fixed
-//! 64-entry stack (the depth is at most 63), no allocation and no recursion: at an interior
-//! node the ray's `t` at the plane decides whether it visits the near child, the far one, or
-//! both (pushing the far one). It stops skipping nodes that begin after the best hit.
+//! leaf mark in its two low bits, then for an interior node a bit saying whether its above
+//! child is an empty leaf and that child's index (29 bits), for a leaf its count (30 bits);
+//! the below child follows its parent. Traversal is front to back with a fixed 64-entry
+//! stack (the depth is at most 63), no allocation and no recursion: at an interior node the
+//! ray's `t` at the plane decides whether it visits the near child, the far one, or both
+//! (pushing the far one); an empty above child is skipped without being fetched. Popped
+//! nodes that begin after the best hit are skipped.
 //!
 //! # Statistics
 //! [`BuildStats::nodes`] counts every node, [`BuildStats::leaves`] every leaf (empty ones
@@ -61,8 +63,14 @@ pub const MAX_DEPTH_LIMIT: usize = 63;
 /// Marks a leaf in the low bits of [`KdNode::flags`].
 const LEAF: u32 = 3;
 
-/// The most nodes, and the most primitives in one leaf: what 30 bits index.
+/// Marks, in an interior node's [`KdNode::flags`], an above child that is an empty leaf.
+const ABOVE_EMPTY: u32 = 4;
+
+/// The most primitives in one leaf (and hittable primitives in all): what 30 bits count.
 const INDEX_LIMIT: usize = 1 << 30;
+
+/// The most nodes: what the 29 bits of an above child's index address.
+const NODE_LIMIT: usize = 1 << 29;
 
 /// Nodes with at least this many primitives build their children in parallel.
 const PARALLEL_MIN: usize = 4096;
@@ -186,9 +194,10 @@ impl KdTreeOptions {
 }
 
 /// A node in 8 bytes. Interior: `data` is the split position's bits, `flags` is `axis |
-/// above_child << 2`, and the below child is the next node. Leaf: `flags` is `LEAF | count
-/// << 2`, and `data` is the primitive itself for a count of 1, else the offset of the
-/// leaf's indices in the index array.
+/// ABOVE_EMPTY (if the above child is an empty leaf) | above_child << 3`, and the below
+/// child is the next node. Leaf: `flags` is `LEAF | count << 2`, and `data` is the
+/// primitive itself for a count of 1, else the offset of the leaf's indices in the index
+/// array.
 #[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
 struct KdNode {
     data: u32,
@@ -196,10 +205,10 @@ struct KdNode {
 }
 
 impl KdNode {
-    fn interior(axis: usize, split: f32, above: u32) -> Self {
+    fn interior(axis: usize, split: f32, above: u32, above_empty: bool) -> Self {
         Self {
             data: split.to_bits(),
-            flags: axis as u32 | above << 2,
+            flags: axis as u32 | if above_empty { ABOVE_EMPTY } else { 0 } | above << 3,
         }
     }
 
@@ -230,7 +239,7 @@ impl<P: Primitives> KdTree<P> {
     /// # Errors
     /// [`AccelError::InvalidOption`] for options out of range (see [`KdTreeOptions`]);
     /// [`AccelError::TooManyPrimitives`] for `2^30` or more hittable primitives, or a tree
-    /// of `2^30` or more nodes.
+    /// of `2^29` or more nodes.
     pub fn build(prims: P, opts: &KdTreeOptions) -> Result<Self, AccelError> {
         opts.validate()?;
         let (parts, build_time) = timed(|| build_parts(&prims, opts));
@@ -274,18 +283,26 @@ impl<P: Primitives> KdTree<P> {
                 let inv = tr.inv[axis];
                 let t_plane = (f32::from_bits(node.data) - tr.o[axis]) * inv;
                 let below = index + 1;
-                let above = (node.flags >> 2) as usize;
+                let above = (node.flags >> 3) as usize;
+                // An above child that is an empty leaf is never fetched.
+                let above_empty = node.flags & ABOVE_EMPTY != 0;
                 // The child on the side the ray comes from (for a ray parallel to the plane,
                 // the side it lies on: t_plane is then +inf or -inf).
-                let (first, second) = if inv > 0.0 {
-                    (below, above)
+                let (first, second, first_empty, second_empty) = if inv > 0.0 {
+                    (below, above, false, above_empty)
                 } else {
-                    (above, below)
+                    (above, below, above_empty, false)
                 };
                 if t_plane > t_max + tr.slack(t_max) {
-                    index = first;
+                    if !first_empty {
+                        index = first;
+                        continue;
+                    }
                 } else if t_plane < t_min - tr.slack(t_min) {
-                    index = second;
+                    if !second_empty {
+                        index = second;
+                        continue;
+                    }
                 } else {
                     // Both: the plane lies in the interval, or the ray lies in the plane
                     // (t_plane is NaN) and both sides hold it all along.
@@ -294,33 +311,43 @@ impl<P: Primitives> KdTree<P> {
                     } else {
                         (t_plane, t_plane)
                     };
-                    // The depth is at most 63 and each level pushes at most one entry.
-                    stack[sp] = (second as u32, t_mid1, t_max);
-                    sp += 1;
-                    index = first;
-                    t_max = t_mid0;
-                }
-                continue;
-            }
-            let count = (node.flags >> 2) as usize;
-            if count == 1 {
-                let id = node.data;
-                if let Some(h) = self.prims.intersect(id as usize, &ray, query.t_min, t_hit) {
-                    if ANY {
-                        return Some(h.on(id));
+                    if first_empty {
+                        index = second;
+                        t_min = t_mid1;
+                    } else {
+                        if !second_empty {
+                            // The depth is at most 63 and each level pushes at most one
+                            // entry.
+                            stack[sp] = (second as u32, t_mid1, t_max);
+                            sp += 1;
+                        }
+                        index = first;
+                        t_max = t_mid0;
                     }
-                    t_hit = h.t;
-                    best = Some(h.on(id));
+                    continue;
                 }
             } else {
-                let start = node.data as usize;
-                for &id in &self.prim_ids[start..start + count] {
+                let count = (node.flags >> 2) as usize;
+                if count == 1 {
+                    let id = node.data;
                     if let Some(h) = self.prims.intersect(id as usize, &ray, query.t_min, t_hit) {
                         if ANY {
                             return Some(h.on(id));
                         }
                         t_hit = h.t;
                         best = Some(h.on(id));
+                    }
+                } else {
+                    let start = node.data as usize;
+                    for &id in &self.prim_ids[start..start + count] {
+                        if let Some(h) = self.prims.intersect(id as usize, &ray, query.t_min, t_hit)
+                        {
+                            if ANY {
+                                return Some(h.on(id));
+                            }
+                            t_hit = h.t;
+                            best = Some(h.on(id));
+                        }
                     }
                 }
             }
@@ -383,7 +410,7 @@ fn build_parts<P: Primitives>(prims: &P, opts: &KdTreeOptions) -> Result<Parts, 
     let cap = reference_cap(n, opts.refs_per_prim, opts.refs_extra);
     let mut out = Subtree::default();
     ctx.build(&mut out, hittable.scene, (0..n as u32).collect(), 0, 0, cap);
-    if out.overflow || out.nodes.len() >= INDEX_LIMIT {
+    if out.overflow || out.nodes.len() >= NODE_LIMIT {
         return Err(AccelError::TooManyPrimitives { count: n });
     }
     out.nodes.shrink_to_fit();
@@ -432,7 +459,7 @@ impl Subtree {
     fn append(&mut self, other: Subtree) {
         let base = self.nodes.len();
         let id_base = self.prim_ids.len();
-        if base + other.nodes.len() >= INDEX_LIMIT
+        if base + other.nodes.len() >= NODE_LIMIT
             || id_base + other.prim_ids.len() > u32::MAX as usize
         {
             self.overflow = true;
@@ -441,7 +468,7 @@ impl Subtree {
         self.nodes.extend(other.nodes.into_iter().map(|mut node| {
             let kind = node.flags & 3;
             if kind != LEAF {
-                node.flags += (base as u32) << 2;
+                node.flags += (base as u32) << 3;
             } else if node.flags >> 2 > 1 {
                 node.data += id_base as u32;
             }
@@ -628,11 +655,12 @@ impl Context<'_> {
             above_index = out.nodes.len();
             self.build(out, above_box, above, depth + 1, bad_refines, budget_above);
         }
-        if above_index >= INDEX_LIMIT {
+        if above_index >= NODE_LIMIT {
             out.overflow = true;
             return;
         }
-        out.nodes[index] = KdNode::interior(axis, t, above_index as u32);
+        let above_empty = out.nodes.get(above_index) == Some(&KdNode::leaf(0, 0));
+        out.nodes[index] = KdNode::interior(axis, t, above_index as u32, above_empty);
     }
 
     /// The cheapest split of the node over all three axes, or `None` when no axis has a
@@ -819,13 +847,16 @@ mod tests {
         // And the tree is well formed: every interior node's children are in range and
         // after it, and every leaf's indices are in range.
         for (i, node) in one.nodes.iter().enumerate() {
-            let count = (node.flags >> 2) as usize;
             if node.flags & 3 == LEAF {
+                let count = (node.flags >> 2) as usize;
                 if count > 1 {
                     assert!(node.data as usize + count <= one.prim_ids.len());
                 }
             } else {
-                assert!(count > i + 1 && count < one.nodes.len(), "node {i}");
+                let above = (node.flags >> 3) as usize;
+                assert!(above > i + 1 && above < one.nodes.len(), "node {i}");
+                let empty = one.nodes[above] == KdNode::leaf(0, 0);
+                assert_eq!(node.flags & ABOVE_EMPTY != 0, empty, "node {i}");
             }
         }
     }
