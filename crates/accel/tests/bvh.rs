@@ -310,6 +310,12 @@ fn empty_and_invalid_queries_miss() {
         assert!(bvh.closest_hit(&q).is_none(), "{q:?}");
         assert!(bvh.any_hit(&q).is_none(), "{q:?}");
     }
+    // A direction so short that the hit's t overflows f32 reports no hit (not t = inf).
+    let tiny = RayQuery::new(Ray::new(
+        Point3::new(0.5, 0.5, 1e3),
+        Vector3::new(0.0, 0.0, -1e-36),
+    ));
+    assert!(bvh.closest_hit(&tiny).is_none() && bvh.any_hit(&tiny).is_none());
     // Inclusive interval: a hit exactly at t_min or t_max counts.
     let ray = Ray::new(o, Vector3::X);
     assert!(bvh

@@ -33,7 +33,8 @@ pub struct TriangleHit {
 /// The watertight ray–triangle test: the hit with `t_min <= t <= t_max`, or `None`.
 ///
 /// Degenerate triangles (zero area, or seen edge-on) and triangles with a non-finite vertex
-/// never hit. The triangle is two-sided.
+/// never hit, nor does a hit whose `t` overflows `f32` (a direction tiny against the
+/// distance). The triangle is two-sided.
 ///
 /// When `t_min >= 0`, a hit is also rejected if its `t` does not exceed the bound on its own
 /// rounding error, as pbrt-v4 does (section 6.8.7): such a hit may lie at or behind the
@@ -103,7 +104,7 @@ pub fn intersect_triangle(
     let t_scaled = e0 * azs + e1 * bzs + e2 * czs;
     let inv_det = 1.0 / det;
     let t = t_scaled * inv_det;
-    if !(t >= t_min && t <= t_max) {
+    if !(t >= t_min && t <= t_max && t.is_finite()) {
         return None;
     }
     if t_min >= 0.0
@@ -194,7 +195,7 @@ pub fn intersect_triangle_moller_trumbore(
         return None;
     }
     let t = e2.dot(qvec) * inv_det;
-    if !(t >= t_min && t <= t_max) {
+    if !(t >= t_min && t <= t_max && t.is_finite()) {
         return None;
     }
     Some(TriangleHit {
