@@ -68,6 +68,6 @@ pub use octree::{Octree, OctreeOptions};
 pub use offset::{offset_ray_origin, spawn_ray, spawn_ray_between, spawn_ray_to};
 pub use primitives::{Primitives, TriangleTest, Triangles};
 pub use query::{Accel, AccelKind, BuildStats, UnknownAccel};
-pub use ray::{PreparedRay, Ray, RayQuery};
+pub use ray::{PreparedRay, Ray, RayQuery, MAX_DIR_COMPONENT};
 pub use shapes::{Shape, ShapeError, Shapes};
 pub use wide_bvh::WideBvh;

@@ -2,6 +2,10 @@
 
 use luxel_math::{Point3, Vector3};
 
+/// The largest direction component a valid ray may have: `2^125`, so that its reciprocal is
+/// a normal float.
+pub const MAX_DIR_COMPONENT: f32 = 4.253_529_6e37;
+
 /// A ray `r(t) = origin + t * dir`. `dir` need not be normalized: every `t` luxel reports is
 /// in units of `dir`.
 #[derive(Clone, Copy, Debug, Default, PartialEq)]
@@ -28,13 +32,18 @@ impl Ray {
 
     /// Whether the ray can hit anything: a finite origin and a finite, nonzero direction.
     /// Queries treat any other ray as a miss. A direction whose largest component is
-    /// subnormal (below `f32::MIN_POSITIVE`) counts as zero: its reciprocal would overflow.
+    /// subnormal (below `f32::MIN_POSITIVE`) counts as zero, since its reciprocal would
+    /// overflow; one with a component beyond `MAX_DIR_COMPONENT` (2^125, about 4.3e37) is
+    /// invalid too, since its reciprocal would be subnormal and slab distances would lose
+    /// all precision. Scale such a direction (by a power of two, exactly) before casting.
     #[inline]
     #[must_use]
     pub fn is_valid(&self) -> bool {
+        let m = self.dir.abs().max_component();
         self.origin.is_finite()
             && self.dir.is_finite()
-            && self.dir.abs().max_component() >= f32::MIN_POSITIVE
+            && m >= f32::MIN_POSITIVE
+            && m <= MAX_DIR_COMPONENT
     }
 }
 
@@ -124,5 +133,24 @@ impl PreparedRay {
     #[must_use]
     pub fn inv_dir(&self) -> Vector3 {
         self.inv_dir
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn the_direction_limits_are_powers_of_two_with_normal_reciprocals() {
+        assert_eq!(MAX_DIR_COMPONENT, 2f32.powi(125));
+        assert!((1.0 / MAX_DIR_COMPONENT).is_normal());
+        assert!((1.0 / f32::MIN_POSITIVE).is_finite());
+        let o = Point3::ORIGIN;
+        assert!(Ray::new(o, Vector3::new(MAX_DIR_COMPONENT, 1.0, 0.0)).is_valid());
+        assert!(!Ray::new(o, Vector3::new(-2.0 * MAX_DIR_COMPONENT, 1.0, 0.0)).is_valid());
+        assert!(Ray::new(o, Vector3::new(f32::MIN_POSITIVE, 0.0, 0.0)).is_valid());
+        assert!(!Ray::new(o, Vector3::new(f32::MIN_POSITIVE / 2.0, 0.0, 0.0)).is_valid());
+        assert!(!Ray::new(o, Vector3::ZERO).is_valid());
+        assert!(!Ray::new(Point3::new(f32::NAN, 0.0, 0.0), Vector3::X).is_valid());
     }
 }

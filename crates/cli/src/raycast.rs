@@ -210,6 +210,8 @@ fn invalid_reason(q: &RayQuery) -> Option<&'static str> {
         Some("the origin is not finite")
     } else if !q.ray.dir.is_finite() {
         Some("the direction is not finite")
+    } else if q.ray.dir.abs().max_component() > luxel_accel::MAX_DIR_COMPONENT {
+        Some("a direction component is beyond 2^125")
     } else if !q.ray.is_valid() {
         Some("the direction is zero")
     } else if q.t_min.is_nan() || q.t_max.is_nan() {
