@@ -1,0 +1,261 @@
+#!/usr/bin/env python3
+"""Cast the same rays as luxel with Embree through two Python bindings, and time them.
+
+  peers.py RAYS.npy MESH.obj [--json] [--repeat 5] [--hits-dir DIR] [--peers embreex,open3d]
+
+RAYS.npy is N x 6 or N x 8 float32 (ox oy oz dx dy dz [t_min t_max]), as written by
+`luxel bench accel --write-rays`. MESH.obj is read with meshio.load_obj (fan triangulation in
+file order, as luxel does), so triangle ids match luxel's.
+
+Peers (each runs in its own child process, so that thread limits cannot leak between them):
+
+  embreex  Embree 4 through embreex, `EmbreeScene.run` (a serial per-ray loop over
+           rtcIntersect1): single-threaded. The child pins itself to one CPU before it loads
+           Embree, so Embree's BVH build (TBB) is single-threaded too.
+  open3d   Open3D's `o3d.t.geometry.RaycastingScene` (Embree 4 inside), measured twice: with
+           nthreads=1 for the build and the cast, and with nthreads=0 (Open3D's "automatic":
+           all CPUs of the process's affinity mask).
+
+Per peer: build = median over --repeat runs of (new scene + add the triangles + the first
+query of one ray, which is when both bindings commit the scene, i.e. build Embree's BVH);
+`bvh_ms` is the commit part alone. Cast = median over --repeat closest-hit casts of all N rays;
+Mrays/s = N / median seconds. Ray and mesh loading and array conversion are not timed.
+
+Ray ranges: neither binding lets the caller set t_min (both start rays at t = 0), and Open3D's
+cast_rays takes N x 6 rays only (t over [0, inf)). embreex is given t_max (its `dists`); Open3D
+casts over [0, inf). luxel's camera and random bench rays have t_min = 0 and t_max = inf, so all
+three cast the same rays; a warning is printed when the ray file has other ranges.
+
+embreex timing: its `run(..., output=1)` writes the hit record per ray through Python-level
+array stores, which costs more than Embree's traversal; `run(..., query='INTERSECT')` (the
+primitive id only) runs as a C loop. So `mrays` is measured with query='INTERSECT' (the same
+closest-hit traversal, returning only primID), and `mrays_hit_output` with output=1 (t, u, v,
+primID, geomID, Ng), which is also the run whose hits are written with --hits-dir.
+
+--hits-dir DIR writes DIR/<peer>.npz with t (float32, inf on a miss), prim (int64, -1 on a
+miss), u, v (float32, Embree's barycentrics: the hit is (1-u-v) p0 + u p1 + v p2; 0 on a miss),
+the layout of luxel's `raycast` HITS.npz (compare.py compares two of them).
+"""
+
+import argparse
+import json
+import os
+import statistics
+import subprocess
+import sys
+import time
+
+import numpy as np
+
+HERE = os.path.dirname(os.path.abspath(__file__))
+sys.path.insert(0, HERE)
+from meshio import load_obj, load_rays  # noqa: E402
+
+PEERS = ("embreex", "open3d")
+
+
+def process_threads():
+    """Threads of this process now (TBB's workers stay alive after a parallel run)."""
+    with open("/proc/self/status") as f:
+        for line in f:
+            if line.startswith("Threads:"):
+                return int(line.split()[1])
+    return None
+
+
+def median_s(fn, repeat):
+    times = []
+    out = None
+    for _ in range(repeat):
+        t0 = time.perf_counter()
+        out = fn()
+        times.append(time.perf_counter() - t0)
+    return statistics.median(times), out
+
+
+def range_warnings(rays, peer, honours_tmax):
+    msgs = []
+    if np.any(rays[:, 6] != 0):
+        msgs.append(f"{peer}: some rays have t_min != 0; {peer} casts them from t = 0")
+    if not honours_tmax and np.any(rays[:, 7] != np.inf):
+        msgs.append(f"{peer}: some rays have a finite t_max; {peer} casts them to t = inf")
+    for m in msgs:
+        print("warning: " + m, file=sys.stderr)
+
+
+def hits_record(prim, t, u, v):
+    prim = prim.astype(np.int64)
+    miss = prim < 0
+    t = t.astype(np.float32).copy()
+    u = u.astype(np.float32).copy()
+    v = v.astype(np.float32).copy()
+    t[miss] = np.inf
+    u[miss] = 0.0
+    v[miss] = 0.0
+    prim[miss] = -1
+    return {"t": t, "prim": prim, "u": u, "v": v}
+
+
+def worker_embreex(rays, vertices, triangles, repeat, hits_out):
+    # One CPU before Embree (and its TBB) starts: the BVH build then runs on one thread too.
+    cpus = sorted(os.sched_getaffinity(0))
+    os.sched_setaffinity(0, {cpus[0]})
+    from importlib.metadata import version
+
+    import embreex.mesh_construction as mc
+    import embreex.rtcore as rtc
+    import embreex.rtcore_scene as rtcs
+
+    range_warnings(rays, "embreex", honours_tmax=True)
+    n = rays.shape[0]
+    org = np.ascontiguousarray(rays[:, 0:3])
+    dirs = np.ascontiguousarray(rays[:, 3:6])
+    tmax = np.ascontiguousarray(rays[:, 7])
+    one_o, one_d = org[:1].copy(), dirs[:1].copy()
+    tris = np.ascontiguousarray(triangles.astype(np.int32))
+
+    setups, commits = [], []
+    scene = None
+    for _ in range(repeat):
+        t0 = time.perf_counter()
+        scene = rtcs.EmbreeScene()
+        mesh = mc.TriangleMesh(scene, vertices, tris)  # noqa: F841 (keeps the geometry alive)
+        t1 = time.perf_counter()
+        scene.run(one_o, one_d, dists=tmax[:1].copy())  # commits: builds the BVH
+        t2 = time.perf_counter()
+        setups.append(t1 - t0)
+        commits.append(t2 - t1)
+    builds = [a + b for a, b in zip(setups, commits)]
+
+    cast_s, prim_only = median_s(lambda: scene.run(org, dirs, dists=tmax.copy(), query="INTERSECT"), repeat)
+    full_s, res = median_s(lambda: scene.run(org, dirs, dists=tmax.copy(), query="INTERSECT", output=1), repeat)
+    if not np.array_equal(prim_only, res["primID"]):
+        raise SystemExit("embreex: query='INTERSECT' and output=1 disagree on primID")
+    hit = res["primID"] >= 0
+    if not np.all(res["geomID"][hit] == 0):
+        raise SystemExit("embreex: a hit on a geometry other than 0")
+    if hits_out:
+        np.savez(hits_out, **hits_record(res["primID"], res["tfar"], res["u"], res["v"]))
+    return [{
+        "peer": "embreex",
+        "version": f"embreex {version('embreex')}, {rtc.EmbreeDevice()!r}",
+        "threads": 1,
+        "rays": n,
+        "build_ms": 1e3 * statistics.median(builds),
+        "bvh_ms": 1e3 * statistics.median(commits),
+        "setup_ms": 1e3 * statistics.median(setups),
+        "mrays": n / cast_s / 1e6,
+        "mrays_hit_output": n / full_s / 1e6,
+        "hits": int(hit.sum()),
+        "t_range": "[0, t_max]",
+        "process_threads": process_threads(),
+    }]
+
+
+def worker_open3d(rays, vertices, triangles, repeat, hits_out):
+    import open3d as o3d
+
+    range_warnings(rays, "open3d", honours_tmax=False)
+    n = rays.shape[0]
+    vt = o3d.core.Tensor(np.ascontiguousarray(vertices, dtype=np.float32))
+    tt = o3d.core.Tensor(np.ascontiguousarray(triangles.astype(np.uint32)))
+    rays6 = o3d.core.Tensor(np.ascontiguousarray(rays[:, 0:6]))
+    one = o3d.core.Tensor(np.ascontiguousarray(rays[:1, 0:6]))
+    all_cpus = len(os.sched_getaffinity(0))
+    rows = []
+    for nthreads in (1, 0):
+        setups, commits = [], []
+        scene = None
+        for _ in range(repeat):
+            t0 = time.perf_counter()
+            scene = o3d.t.geometry.RaycastingScene(nthreads=nthreads)
+            scene.add_triangles(vt, tt)
+            t1 = time.perf_counter()
+            scene.cast_rays(one, nthreads=nthreads)  # commits: builds the BVH
+            t2 = time.perf_counter()
+            setups.append(t1 - t0)
+            commits.append(t2 - t1)
+        builds = [a + b for a, b in zip(setups, commits)]
+        cast_s, res = median_s(lambda: scene.cast_rays(rays6, nthreads=nthreads), repeat)
+        prim = res["primitive_ids"].numpy().astype(np.int64)
+        prim[prim == o3d.t.geometry.RaycastingScene.INVALID_ID] = -1
+        uv = res["primitive_uvs"].numpy()
+        t = res["t_hit"].numpy()
+        if nthreads == 0 and hits_out:
+            np.savez(hits_out, **hits_record(prim, t, uv[:, 0], uv[:, 1]))
+        rows.append({
+            "peer": "open3d",
+            "version": f"open3d {o3d.__version__}",
+            "threads": 1 if nthreads == 1 else all_cpus,
+            "nthreads_arg": nthreads,
+            "rays": n,
+            "build_ms": 1e3 * statistics.median(builds),
+            "bvh_ms": 1e3 * statistics.median(commits),
+            "setup_ms": 1e3 * statistics.median(setups),
+            "mrays": n / cast_s / 1e6,
+            "hits": int((prim >= 0).sum()),
+            "t_range": "[0, inf)",
+            "process_threads": process_threads(),
+        })
+    return rows
+
+
+def run_worker(args):
+    rays = load_rays(args.rays)
+    vertices, triangles = load_obj(args.mesh)
+    fn = {"embreex": worker_embreex, "open3d": worker_open3d}[args.worker]
+    rows = fn(rays, vertices, triangles, args.repeat, args.hits_out)
+    for r in rows:
+        r["triangles"] = int(triangles.shape[0])
+    print(json.dumps(rows))
+
+
+def main():
+    ap = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
+    ap.add_argument("rays", help="N x 6 or N x 8 float32 .npy")
+    ap.add_argument("mesh", help="OBJ file")
+    ap.add_argument("--json", action="store_true", help="print a JSON array instead of a table")
+    ap.add_argument("--repeat", type=int, default=5, help="runs per median (default 5)")
+    ap.add_argument("--hits-dir", help="write DIR/<peer>.npz hit files")
+    ap.add_argument("--peers", default=",".join(PEERS), help="comma-separated subset of " + ",".join(PEERS))
+    ap.add_argument("--worker", choices=PEERS, help=argparse.SUPPRESS)
+    ap.add_argument("--hits-out", help=argparse.SUPPRESS)
+    args = ap.parse_args()
+    if args.repeat < 1:
+        ap.error("--repeat must be at least 1")
+    if args.worker:
+        run_worker(args)
+        return
+
+    peers = [p for p in args.peers.split(",") if p]
+    for p in peers:
+        if p not in PEERS:
+            ap.error(f"unknown peer {p!r} (known: {', '.join(PEERS)})")
+    if args.hits_dir:
+        os.makedirs(args.hits_dir, exist_ok=True)
+    rows = []
+    for p in peers:
+        cmd = [sys.executable, os.path.abspath(__file__), args.rays, args.mesh,
+               "--repeat", str(args.repeat), "--worker", p]
+        if args.hits_dir:
+            cmd += ["--hits-out", os.path.join(args.hits_dir, p + ".npz")]
+        out = subprocess.run(cmd, stdout=subprocess.PIPE, check=True, text=True).stdout
+        rows += json.loads(out.strip().splitlines()[-1])
+
+    if args.json:
+        print(json.dumps(rows, indent=1))
+        return
+    n = rows[0]["rays"] if rows else 0
+    print(f"{os.path.basename(args.mesh)}, {n} rays from {os.path.basename(args.rays)}, "
+          f"median of {args.repeat}")
+    print(f"{'peer':<10} {'threads':>7} {'build ms':>9} {'(bvh ms)':>9} {'Mrays/s':>8}  notes")
+    for r in rows:
+        note = ""
+        if "mrays_hit_output" in r:
+            note = f"{r['mrays_hit_output']:.2f} Mrays/s with the full hit record (output=1)"
+        print(f"{r['peer']:<10} {r['threads']:>7} {r['build_ms']:>9.2f} {r['bvh_ms']:>9.2f} "
+              f"{r['mrays']:>8.2f}  {note}")
+
+
+if __name__ == "__main__":
+    main()
