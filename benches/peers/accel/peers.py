@@ -16,10 +16,13 @@ Peers (each runs in its own child process, so that thread limits cannot leak bet
            nthreads=1 for the build and the cast, and with nthreads=0 (Open3D's "automatic":
            all CPUs of the process's affinity mask).
 
-Per peer: build = median over --repeat runs of (new scene + add the triangles + the first
-query of one ray, which is when both bindings commit the scene, i.e. build Embree's BVH);
-`bvh_ms` is the commit part alone. Cast = median over --repeat closest-hit casts of all N rays;
-Mrays/s = N / median seconds. Ray and mesh loading and array conversion are not timed.
+Per peer, each of --repeat runs makes a new scene, adds the triangles (`setup_ms`), then casts
+one ray: both bindings commit the scene at the first query, which is when Embree builds its BVH
+(`build_ms`, the median of that first query's time: Embree's BVH build, comparable to luxel's
+build_ms). `build_total_ms` is the median of setup + build; the two differ much for embreex,
+whose TriangleMesh copies vertices and indices element by element at Python speed. Cast =
+median over --repeat closest-hit casts of all N rays; Mrays/s = N / median seconds. Ray and mesh
+loading and numpy/tensor conversion are not timed.
 
 Ray ranges: neither binding lets the caller set t_min (both start rays at t = 0), and Open3D's
 cast_rays takes N x 6 rays only (t over [0, inf)). embreex is given t_max (its `dists`); Open3D
@@ -141,9 +144,9 @@ def worker_embreex(rays, vertices, triangles, repeat, hits_out):
         "version": f"embreex {version('embreex')}, {rtc.EmbreeDevice()!r}",
         "threads": 1,
         "rays": n,
-        "build_ms": 1e3 * statistics.median(builds),
-        "bvh_ms": 1e3 * statistics.median(commits),
+        "build_ms": 1e3 * statistics.median(commits),
         "setup_ms": 1e3 * statistics.median(setups),
+        "build_total_ms": 1e3 * statistics.median(builds),
         "mrays": n / cast_s / 1e6,
         "mrays_hit_output": n / full_s / 1e6,
         "hits": int(hit.sum()),
@@ -189,9 +192,9 @@ def worker_open3d(rays, vertices, triangles, repeat, hits_out):
             "threads": 1 if nthreads == 1 else all_cpus,
             "nthreads_arg": nthreads,
             "rays": n,
-            "build_ms": 1e3 * statistics.median(builds),
-            "bvh_ms": 1e3 * statistics.median(commits),
+            "build_ms": 1e3 * statistics.median(commits),
             "setup_ms": 1e3 * statistics.median(setups),
+            "build_total_ms": 1e3 * statistics.median(builds),
             "mrays": n / cast_s / 1e6,
             "hits": int((prim >= 0).sum()),
             "t_range": "[0, inf)",
@@ -248,12 +251,12 @@ def main():
     n = rows[0]["rays"] if rows else 0
     print(f"{os.path.basename(args.mesh)}, {n} rays from {os.path.basename(args.rays)}, "
           f"median of {args.repeat}")
-    print(f"{'peer':<10} {'threads':>7} {'build ms':>9} {'(bvh ms)':>9} {'Mrays/s':>8}  notes")
+    print(f"{'peer':<10} {'threads':>7} {'build ms':>9} {'setup ms':>9} {'Mrays/s':>8}  notes")
     for r in rows:
         note = ""
         if "mrays_hit_output" in r:
             note = f"{r['mrays_hit_output']:.2f} Mrays/s with the full hit record (output=1)"
-        print(f"{r['peer']:<10} {r['threads']:>7} {r['build_ms']:>9.2f} {r['bvh_ms']:>9.2f} "
+        print(f"{r['peer']:<10} {r['threads']:>7} {r['build_ms']:>9.2f} {r['setup_ms']:>9.2f} "
               f"{r['mrays']:>8.2f}  {note}")
 
 
