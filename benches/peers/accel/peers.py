@@ -122,7 +122,7 @@ def worker_embreex(rays, vertices, triangles, repeat, hits_out):
     for _ in range(repeat):
         t0 = time.perf_counter()
         scene = rtcs.EmbreeScene()
-        mesh = mc.TriangleMesh(scene, vertices, tris)  # noqa: F841 (keeps the geometry alive)
+        mc.TriangleMesh(scene, vertices, tris)  # the scene keeps the geometry (Embree owns its buffers)
         t1 = time.perf_counter()
         scene.run(one_o, one_d, dists=tmax[:1].copy())  # commits: builds the BVH
         t2 = time.perf_counter()
