@@ -43,6 +43,7 @@ the layout of luxel's `raycast` HITS.npz (compare.py compares two of them).
 import argparse
 import json
 import os
+import resource
 import statistics
 import subprocess
 import sys
@@ -66,13 +67,24 @@ def process_threads():
     return None
 
 
-def median_s(fn, repeat):
+def cpu_s():
+    ru = resource.getrusage(resource.RUSAGE_SELF)
+    return ru.ru_utime + ru.ru_stime
+
+
+def median_s(fn, repeat, usage=None):
+    """Median wall time of `repeat` calls of fn, and fn's last result. With a dict `usage`,
+    also store there the process's CPU seconds per wall second over those calls (about the
+    number of threads that were busy: below the thread count when others share the CPUs)."""
     times = []
     out = None
+    c0 = cpu_s()
     for _ in range(repeat):
         t0 = time.perf_counter()
         out = fn()
         times.append(time.perf_counter() - t0)
+    if usage is not None:
+        usage["cpu_per_wall"] = (cpu_s() - c0) / sum(times)
     return statistics.median(times), out
 
 
@@ -130,7 +142,8 @@ def worker_embreex(rays, vertices, triangles, repeat, hits_out):
         commits.append(t2 - t1)
     builds = [a + b for a, b in zip(setups, commits)]
 
-    cast_s, prim_only = median_s(lambda: scene.run(org, dirs, dists=tmax.copy(), query="INTERSECT"), repeat)
+    usage = {}
+    cast_s, prim_only = median_s(lambda: scene.run(org, dirs, dists=tmax.copy(), query="INTERSECT"), repeat, usage)
     full_s, res = median_s(lambda: scene.run(org, dirs, dists=tmax.copy(), query="INTERSECT", output=1), repeat)
     if not np.array_equal(prim_only, res["primID"]):
         raise SystemExit("embreex: query='INTERSECT' and output=1 disagree on primID")
@@ -151,6 +164,7 @@ def worker_embreex(rays, vertices, triangles, repeat, hits_out):
         "mrays_hit_output": n / full_s / 1e6,
         "hits": int(hit.sum()),
         "t_range": "[0, t_max]",
+        "cast_cpu_per_wall": usage["cpu_per_wall"],
         "process_threads": process_threads(),
     }]
 
@@ -179,7 +193,8 @@ def worker_open3d(rays, vertices, triangles, repeat, hits_out):
             setups.append(t1 - t0)
             commits.append(t2 - t1)
         builds = [a + b for a, b in zip(setups, commits)]
-        cast_s, res = median_s(lambda: scene.cast_rays(rays6, nthreads=nthreads), repeat)
+        usage = {}
+        cast_s, res = median_s(lambda: scene.cast_rays(rays6, nthreads=nthreads), repeat, usage)
         prim = res["primitive_ids"].numpy().astype(np.int64)
         prim[prim == o3d.t.geometry.RaycastingScene.INVALID_ID] = -1
         uv = res["primitive_uvs"].numpy()
@@ -198,6 +213,7 @@ def worker_open3d(rays, vertices, triangles, repeat, hits_out):
             "mrays": n / cast_s / 1e6,
             "hits": int((prim >= 0).sum()),
             "t_range": "[0, inf)",
+            "cast_cpu_per_wall": usage["cpu_per_wall"],
             "process_threads": process_threads(),
         })
     return rows
