@@ -16,7 +16,8 @@ def load_obj(path):
     negative index counts back from the last vertex read so far (-1 is the latest). A polygon
     with n corners becomes n-2 triangles (v0, vi, vi+1) for i = 1..n-2, in file order, which is
     how luxel fan-triangulates convex faces: for a pure triangle mesh, triangle index = face
-    index. A line ending in a backslash continues on the next line.
+    index. (A non-convex polygon may be split differently by luxel, so its triangle ids would
+    not match; the benchmark meshes are pure triangle meshes.) A line ending in a backslash continues on the next line.
     """
     positions = []
     tris = []
