@@ -154,7 +154,7 @@ def worker_embreex(rays, vertices, triangles, repeat, hits_out):
         np.savez(hits_out, **hits_record(res["primID"], res["tfar"], res["u"], res["v"]))
     return [{
         "peer": "embreex",
-        "version": f"embreex {version('embreex')}, {rtc.EmbreeDevice()!r}",
+        "version": f"embreex {version('embreex')}, " + " ".join(repr(rtc.EmbreeDevice()).split()),
         "threads": 1,
         "rays": n,
         "build_ms": 1e3 * statistics.median(commits),

@@ -46,6 +46,8 @@ else
     luxel="${CARGO_TARGET_DIR:-$root/target}/release/luxel"
 fi
 [ -x "$luxel" ] || { echo "run.sh: luxel binary $luxel is not executable" >&2; exit 1; }
+LUXEL_BIN="$luxel"
+export LUXEL_BIN
 
 if [ -n "${KEEP:-}" ]; then
     work="$KEEP"

@@ -29,7 +29,12 @@ def cpu_model():
 
 
 def fmt(x, digits):
-    return "–" if x is None else f"{x:.{digits}f}"
+    """`digits` decimals, or three significant ones for small values (0.00123, not 0.00)."""
+    if x is None:
+        return "–"
+    if 0 < abs(x) < 10 ** (1 - digits):
+        return f"{x:.3g}"
+    return f"{x:.{digits}f}"
 
 
 def main():
@@ -71,7 +76,9 @@ def main():
                              check=True).stdout.strip()
     except (OSError, subprocess.CalledProcessError):
         rev = "unknown"
-    print(f"- Date: {datetime.datetime.now().astimezone().strftime('%Y-%m-%d %H:%M %Z')}; luxel commit {rev}")
+    luxel = os.environ.get("LUXEL_BIN", "luxel")
+    print(f"- Date: {datetime.datetime.now().astimezone().strftime('%Y-%m-%d %H:%M %Z')}; checkout at commit "
+          f"{rev}; luxel binary `{luxel}`")
     print(f"- Machine: {nproc} CPUs (`nproc` = {nproc}), `{cpu_model()}`; load average before the runs "
           f"{os.environ.get('LOAD_BEFORE', '?')}")
     print(f"- Rays per cast: {', '.join(str(r) for r in sorted(rays)) or '?'}, written by `luxel bench accel "
