@@ -68,7 +68,10 @@ fn run(u: &mut Unstructured<'_>) -> Result<()> {
                         assert!(t.is_some_and(|t| (t - w.t).abs() <= tol), "{kind}: not a tie");
                     }
                 }
-                _ => panic!("{kind}: {q:?}: brute {want:?}, {got:?}"),
+                _ => panic!(
+                    "{kind}: {q:?}: brute {want:?}, {got:?}; hit triangle {:?}",
+                    want.or(got).map(|h| tris.vertices(h.prim as usize))
+                ),
             }
             let any = accel.any_hit(q);
             assert_eq!(any.is_some(), want.is_some(), "{kind}: any-hit {q:?}");

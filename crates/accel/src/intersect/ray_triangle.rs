@@ -94,8 +94,10 @@ pub fn intersect_triangle(
         return None;
     }
     let det = e0 + e1 + e2;
-    // Zero: degenerate or edge-on. NaN: a non-finite vertex.
-    if det == 0.0 || det.is_nan() {
+    // Zero: degenerate or edge-on. NaN: a non-finite vertex. Infinite: an edge function
+    // overflowed (coordinates near f32::MAX), which would make t = t_scaled / det
+    // meaningless (a spurious t = 0 was found by fuzzing).
+    if det == 0.0 || !det.is_finite() {
         return None;
     }
 
@@ -716,6 +718,21 @@ mod tests {
         assert!(
             hits > 5000 && rejected > 30_000,
             "{hits} hits, {rejected} rejected"
+        );
+    }
+
+    #[test]
+    fn overflowing_edge_functions_are_no_hit() {
+        // Found by the accel fuzzer: a vertex near -f32::MAX made one edge function infinite,
+        // so t = t_scaled / det came out as -0 for a triangle nowhere near the origin.
+        let o = Point3::new(-2.0, -2.0, -2.0);
+        let ray = PreparedRay::new(Ray::new(o, Vector3::new(-2.0, -2.0, -2.0))).unwrap();
+        let p0 = Point3::new(4e6, 4e6, -1.767_873_2e38);
+        let p1 = Point3::new(0.0, -1.75, 4e6);
+        let p2 = Point3::new(-2.0, -1.5, -1.25);
+        assert_eq!(
+            intersect_triangle(&ray, p0, p1, p2, 0.0, f32::INFINITY),
+            None
         );
     }
 }
