@@ -92,4 +92,12 @@ impl<P: Primitives> Accel for AnyAccel<P> {
     fn any_hits(&self, queries: &[RayQuery]) -> Vec<Option<Hit>> {
         dispatch!(self, a => a.any_hits(queries))
     }
+
+    fn closest_hits_into(&self, queries: &[RayQuery], out: &mut [Option<Hit>]) {
+        dispatch!(self, a => a.closest_hits_into(queries, out));
+    }
+
+    fn any_hits_into(&self, queries: &[RayQuery], out: &mut [Option<Hit>]) {
+        dispatch!(self, a => a.any_hits_into(queries, out));
+    }
 }

@@ -146,6 +146,26 @@ pub trait Accel: Sync {
             .map(|q| self.any_hit(q))
             .collect()
     }
+
+    /// [`Self::closest_hits`] into a caller's buffer (reused across batches, it saves the
+    /// allocation and first-touch page faults of a new result): `out[i]` gets the hit of
+    /// `queries[i]`; only the first `min(queries.len(), out.len())` are cast.
+    fn closest_hits_into(&self, queries: &[RayQuery], out: &mut [Option<Hit>]) {
+        queries
+            .par_iter()
+            .zip(out.par_iter_mut())
+            .with_min_len(64)
+            .for_each(|(q, o)| *o = self.closest_hit(q));
+    }
+
+    /// [`Self::any_hits`] into a caller's buffer, as [`Self::closest_hits_into`].
+    fn any_hits_into(&self, queries: &[RayQuery], out: &mut [Option<Hit>]) {
+        queries
+            .par_iter()
+            .zip(out.par_iter_mut())
+            .with_min_len(64)
+            .for_each(|(q, o)| *o = self.any_hit(q));
+    }
 }
 
 /// The prepared ray of a query, or `None` where the query can have no hit.

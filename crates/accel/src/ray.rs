@@ -111,8 +111,11 @@ impl PreparedRay {
         let kz = d.abs().max_dimension();
         let kx = (kz + 1) % 3;
         let ky = (kx + 1) % 3;
-        let dz = d[kz];
-        let shear = [-d[kx] / dz, -d[ky] / dz, 1.0 / dz];
+        // From the reciprocal already computed: one division per ray, not four more. Any
+        // consistent per-ray shear keeps the test watertight (edges shared by triangles see
+        // the same transformed vertices).
+        let inv_z = inv_dir[kz];
+        let shear = [-d[kx] * inv_z, -d[ky] * inv_z, inv_z];
         Some(Self {
             ray,
             inv_dir,

@@ -361,7 +361,13 @@ fn batches_match_single_queries_for_any_thread_count() {
             .unwrap();
         let batch = pool.install(|| bvh.closest_hits(&qs));
         assert_eq!(batch, single);
+        let mut into = vec![None; qs.len()];
+        pool.install(|| bvh.closest_hits_into(&qs, &mut into));
+        assert_eq!(into, single);
         let any = pool.install(|| bvh.any_hits(&qs));
+        let mut any_into = vec![None; qs.len()];
+        pool.install(|| bvh.any_hits_into(&qs, &mut any_into));
+        assert_eq!(any_into, any);
         assert_eq!(
             any.iter().map(Option::is_some).collect::<Vec<_>>(),
             single.iter().map(Option::is_some).collect::<Vec<_>>()

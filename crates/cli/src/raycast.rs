@@ -377,21 +377,23 @@ pub(crate) fn bench_accel(
         } else {
             &queries[..]
         };
-        let cast = |p: &rayon::ThreadPool| -> (f64, usize) {
+        // One result buffer for every run, so that runs time the queries, not the
+        // allocation and first-touch page faults of a fresh 20 MB vector.
+        let mut out = vec![None; qs.len()];
+        let mut cast = |p: &rayon::ThreadPool| -> (f64, usize) {
             let mut times = Vec::new();
-            let mut hits = 0;
             for _ in 0..a.repeat {
                 let start = Instant::now();
-                let out = p.install(|| {
+                p.install(|| {
                     if any {
-                        accel.any_hits(qs)
+                        accel.any_hits_into(qs, &mut out);
                     } else {
-                        accel.closest_hits(qs)
+                        accel.closest_hits_into(qs, &mut out);
                     }
                 });
                 times.push(start.elapsed().as_secs_f64());
-                hits = out.iter().filter(|h| h.is_some()).count();
             }
+            let hits = out.iter().filter(|h| h.is_some()).count();
             (qs.len() as f64 / median(times) / 1e6, hits)
         };
         let (m1, hits) = cast(&one);
