@@ -42,8 +42,7 @@ impl Ray {
         let m = self.dir.abs().max_component();
         self.origin.is_finite()
             && self.dir.is_finite()
-            && m >= f32::MIN_POSITIVE
-            && m <= MAX_DIR_COMPONENT
+            && (f32::MIN_POSITIVE..=MAX_DIR_COMPONENT).contains(&m)
     }
 }
 
