@@ -723,10 +723,13 @@ impl Bvh<Triangles<'_>> {
             return None;
         }
         let mut best: Option<PointHit> = None;
+        // The pruning bound: max_distance squared, widened by a few ulps so that rounding
+        // of the square never prunes a triangle at exactly max_distance; the inclusive test
+        // itself is made on the distance (`sqrt(d2) <= max_distance`, as callers compute it).
         let mut best_d2 = if max_distance.is_infinite() {
             f32::INFINITY
         } else {
-            max_distance * max_distance
+            max_distance * max_distance * (1.0 + 4.0 * f32::EPSILON)
         };
         let mut stack: Stack<u32, STACK_SIZE> = Stack::new();
         let mut current = 0usize;
@@ -742,7 +745,10 @@ impl Bvh<Triangles<'_>> {
                         if let Some((q, bary)) = closest_point_on_triangle(p, a, b, c) {
                             let d2 = q.distance_squared(p);
                             // An overflowing distance (beyond ~1.8e19) is not a result.
-                            if d2 <= best_d2 && d2.is_finite() {
+                            if d2 <= best_d2
+                                && d2.is_finite()
+                                && (best.is_some() || d2.sqrt() <= max_distance)
+                            {
                                 best_d2 = d2;
                                 best = Some(PointHit {
                                     point: q,

@@ -374,3 +374,19 @@ fn batches_match_single_queries_for_any_thread_count() {
         );
     }
 }
+
+#[test]
+fn closest_point_is_inclusive_at_exactly_the_maximum_distance() {
+    // Found by the accel fuzzer: comparing squared distances rounded a point lying exactly
+    // at the limit (as `distance()` computes it) out of range.
+    let p = [Point3::new(-1.25, -4e6, 0.0); 3];
+    let one = [[0u32, 1, 2]];
+    let far = Bvh::build(Triangles::new(&p, &one).unwrap()).unwrap();
+    let mut r = rng(12);
+    for i in 0..20_000 {
+        let q = Point3::new(-1.25, 2.0 * r.uniform_f32(), 1e10 * (1.0 + r.uniform_f32()));
+        let (c, _) = luxel_accel::closest::closest_point_on_triangle(q, p[0], p[1], p[2]).unwrap();
+        let d = c.distance(q);
+        assert!(far.closest_point(q, d).is_some(), "case {i}: {q:?} at {d}");
+    }
+}
