@@ -1,7 +1,7 @@
 #!/usr/bin/env python3
 """Compare two closest-hit files ray by ray.
 
-  compare.py A.npz B.npz [--rtol 1e-5] [--max-miss-disagree 0] [--quiet]
+  compare.py A.npz B.npz [--rtol 1e-5] [--atol 0] [--max-miss-disagree 0] [--quiet]
 
 Each file has `t` (inf on a miss; float32 or float64), `prim` (-1 on a miss) and, optionally,
 `u` and `v`, one entry per ray in the same order (luxel's `raycast` HITS.npz, peers.py's
@@ -50,7 +50,7 @@ def load(path):
     return out
 
 
-def compare(a, b, rtol):
+def compare(a, b, rtol, atol=0.0):
     n = a["t"].shape[0]
     hit_a = (a["prim"] >= 0) & np.isfinite(a["t"])
     hit_b = (b["prim"] >= 0) & np.isfinite(b["t"])
@@ -59,8 +59,11 @@ def compare(a, b, rtol):
     scale = np.maximum(np.abs(ta), np.abs(tb))
     rel = np.abs(ta - tb) / np.where(scale > 0, scale, 1.0)
     same = a["prim"][both] == b["prim"][both]
-    tie = ~same & (rel <= rtol)
-    real = ~same & (rel > rtol)
+    # Within tolerance: relative, or absolute (for hits at a tiny t, where a few ulps of the
+    # coordinates are a large relative difference).
+    close = (rel <= rtol) | (np.abs(ta - tb) <= atol)
+    tie = ~same & close
+    real = ~same & ~close
     r = {
         "rays": n,
         "hits_a": int(hit_a.sum()),
@@ -76,7 +79,7 @@ def compare(a, b, rtol):
         "prim_real_mismatch": int(real.sum()),
         "max_rel_t": float(rel.max()) if rel.size else 0.0,
         "max_rel_t_same_prim": float(rel[same].max()) if same.any() else 0.0,
-        "t_over_rtol": int((rel > rtol).sum()),
+        "t_over_rtol": int((~close).sum()),
     }
     if r["prim_real_mismatch"]:
         idx = np.flatnonzero(both)[real][:5]
@@ -94,6 +97,8 @@ def main():
     ap.add_argument("a")
     ap.add_argument("b")
     ap.add_argument("--rtol", type=float, default=1e-5, help="relative t tolerance (default 1e-5)")
+    ap.add_argument("--atol", type=float, default=0.0,
+                    help="absolute t tolerance, for hits at tiny t (default 0; run.sh passes 1e-6 of the mesh's diagonal over the rays' direction length)")
     ap.add_argument("--max-miss-disagree", type=int, default=0,
                     help="rays allowed to hit in one file and miss in the other (default 0)")
     ap.add_argument("--quiet", action="store_true", help="print one line only")
@@ -103,7 +108,7 @@ def main():
     if a["t"].shape != b["t"].shape:
         print(f"compare.py: {args.a} has {a['t'].shape[0]} rays, {args.b} has {b['t'].shape[0]}", file=sys.stderr)
         sys.exit(2)
-    r = compare(a, b, args.rtol)
+    r = compare(a, b, args.rtol, args.atol)
     miss_dis = r["hit_a_miss_b"] + r["miss_a_hit_b"]
     ok = (miss_dis <= args.max_miss_disagree and r["prim_real_mismatch"] == 0 and r["t_over_rtol"] == 0
           and r["inconsistent_a"] == 0 and r["inconsistent_b"] == 0)

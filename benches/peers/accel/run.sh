@@ -77,9 +77,12 @@ for mesh in "${meshes[@]}"; do
             --hits-dir "$dir" > "$dir/peers.json"
         echo "run.sh: $tag: luxel raycast --accel bvh" >&2
         "$luxel" raycast "$mesh" "$dir/rays.npy" -o "$dir/luxel.npz" --accel bvh
+        # Absolute t tolerance: 1e-6 of the mesh's diagonal (the rays have unit directions),
+        # for hits at a tiny t whose relative difference is large.
+        atol="$("$py" -c "import sys; sys.path.insert(0, '$accel'); import meshio, numpy as np; v = meshio.load_obj('$mesh')[0]; print(1e-6 * float(np.linalg.norm(v.max(0) - v.min(0))))")"
         line="$(basename "$mesh")\t$kind\t$dir/luxel.json\t$dir/peers.json"
         for peer in embreex open3d; do
-            if "$py" "$accel/compare.py" "$dir/luxel.npz" "$dir/$peer.npz" > "$dir/compare-$peer.txt"; then
+            if "$py" "$accel/compare.py" "$dir/luxel.npz" "$dir/$peer.npz" --atol "$atol" > "$dir/compare-$peer.txt"; then
                 verdict=AGREE
             else
                 verdict=DISAGREE
