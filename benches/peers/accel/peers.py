@@ -88,6 +88,32 @@ def median_s(fn, repeat, usage=None):
     return statistics.median(times), out
 
 
+def time_builds(make_scene, first_query, repeat):
+    """Time `repeat` fresh scenes: make_scene() (new scene + triangles) and first_query(scene)
+    (one ray: the commit, i.e. Embree's BVH build). Returns the last scene and a dict with the
+    medians in ms, and the CPU seconds per wall second of the commits."""
+    setups, commits = [], []
+    scene = None
+    cpu = 0.0
+    for _ in range(repeat):
+        t0 = time.perf_counter()
+        scene = make_scene()
+        t1 = time.perf_counter()
+        c0 = cpu_s()
+        first_query(scene)
+        c1 = cpu_s()
+        t2 = time.perf_counter()
+        setups.append(t1 - t0)
+        commits.append(t2 - t1)
+        cpu += c1 - c0
+    return scene, {
+        "build_ms": 1e3 * statistics.median(commits),
+        "setup_ms": 1e3 * statistics.median(setups),
+        "build_total_ms": 1e3 * statistics.median(a + b for a, b in zip(setups, commits)),
+        "build_cpu_per_wall": cpu / sum(commits),
+    }
+
+
 def range_warnings(rays, peer, honours_tmax):
     msgs = []
     if np.any(rays[:, 6] != 0):
@@ -111,17 +137,19 @@ def hits_record(prim, t, u, v):
     return {"t": t, "prim": prim, "u": u, "v": v}
 
 
-def worker_embreex(rays, vertices, triangles, repeat, hits_out):
-    # One CPU before Embree (and its TBB) starts: the BVH build then runs on one thread too.
-    cpus = sorted(os.sched_getaffinity(0))
-    os.sched_setaffinity(0, {cpus[0]})
+def worker_embreex(rays, vertices, triangles, repeat, hits_out, pin=True):
+    """pin=True: one CPU for the whole child (build and cast); pin=False: the BVH build alone,
+    on all CPUs (embreex's run() casts on one thread whatever the CPUs)."""
+    all_cpus = len(os.sched_getaffinity(0))
+    if pin:
+        # One CPU before Embree (and its TBB) starts: the BVH build then runs on one thread too.
+        os.sched_setaffinity(0, {sorted(os.sched_getaffinity(0))[0]})
     from importlib.metadata import version
 
     import embreex.mesh_construction as mc
     import embreex.rtcore as rtc
     import embreex.rtcore_scene as rtcs
 
-    range_warnings(rays, "embreex", honours_tmax=True)
     n = rays.shape[0]
     org = np.ascontiguousarray(rays[:, 0:3])
     dirs = np.ascontiguousarray(rays[:, 3:6])
@@ -129,19 +157,24 @@ def worker_embreex(rays, vertices, triangles, repeat, hits_out):
     one_o, one_d = org[:1].copy(), dirs[:1].copy()
     tris = np.ascontiguousarray(triangles.astype(np.int32))
 
-    setups, commits = [], []
-    scene = None
-    for _ in range(repeat):
-        t0 = time.perf_counter()
+    def make_scene():
         scene = rtcs.EmbreeScene()
         mc.TriangleMesh(scene, vertices, tris)  # the scene keeps the geometry (Embree owns its buffers)
-        t1 = time.perf_counter()
-        scene.run(one_o, one_d, dists=tmax[:1].copy())  # commits: builds the BVH
-        t2 = time.perf_counter()
-        setups.append(t1 - t0)
-        commits.append(t2 - t1)
-    builds = [a + b for a, b in zip(setups, commits)]
+        return scene
 
+    scene, build = time_builds(make_scene, lambda sc: sc.run(one_o, one_d, dists=tmax[:1].copy()), repeat)
+    row = {
+        "peer": "embreex",
+        "version": f"embreex {version('embreex')}, " + " ".join(repr(rtc.EmbreeDevice()).split()),
+        "threads": 1 if pin else all_cpus,
+        "rays": n,
+        **build,
+    }
+    if not pin:
+        row.update({"mrays": None, "note": "BVH build only: embreex's run() casts on one thread"})
+        return [row]
+
+    range_warnings(rays, "embreex", honours_tmax=True)
     usage = {}
     cast_s, prim_only = median_s(lambda: scene.run(org, dirs, dists=tmax.copy(), query="INTERSECT"), repeat, usage)
     full_s, res = median_s(lambda: scene.run(org, dirs, dists=tmax.copy(), query="INTERSECT", output=1), repeat)
@@ -152,21 +185,15 @@ def worker_embreex(rays, vertices, triangles, repeat, hits_out):
         raise SystemExit("embreex: a hit on a geometry other than 0")
     if hits_out:
         np.savez(hits_out, **hits_record(res["primID"], res["tfar"], res["u"], res["v"]))
-    return [{
-        "peer": "embreex",
-        "version": f"embreex {version('embreex')}, " + " ".join(repr(rtc.EmbreeDevice()).split()),
-        "threads": 1,
-        "rays": n,
-        "build_ms": 1e3 * statistics.median(commits),
-        "setup_ms": 1e3 * statistics.median(setups),
-        "build_total_ms": 1e3 * statistics.median(builds),
+    row.update({
         "mrays": n / cast_s / 1e6,
         "mrays_hit_output": n / full_s / 1e6,
         "hits": int(hit.sum()),
         "t_range": "[0, t_max]",
         "cast_cpu_per_wall": usage["cpu_per_wall"],
         "process_threads": process_threads(),
-    }]
+    })
+    return [row]
 
 
 def worker_open3d(rays, vertices, triangles, repeat, hits_out):
@@ -181,18 +208,12 @@ def worker_open3d(rays, vertices, triangles, repeat, hits_out):
     all_cpus = len(os.sched_getaffinity(0))
     rows = []
     for nthreads in (1, 0):
-        setups, commits = [], []
-        scene = None
-        for _ in range(repeat):
-            t0 = time.perf_counter()
+        def make_scene():
             scene = o3d.t.geometry.RaycastingScene(nthreads=nthreads)
             scene.add_triangles(vt, tt)
-            t1 = time.perf_counter()
-            scene.cast_rays(one, nthreads=nthreads)  # commits: builds the BVH
-            t2 = time.perf_counter()
-            setups.append(t1 - t0)
-            commits.append(t2 - t1)
-        builds = [a + b for a, b in zip(setups, commits)]
+            return scene
+
+        scene, build = time_builds(make_scene, lambda sc: sc.cast_rays(one, nthreads=nthreads), repeat)
         usage = {}
         cast_s, res = median_s(lambda: scene.cast_rays(rays6, nthreads=nthreads), repeat, usage)
         prim = res["primitive_ids"].numpy().astype(np.int64)
@@ -207,9 +228,7 @@ def worker_open3d(rays, vertices, triangles, repeat, hits_out):
             "threads": 1 if nthreads == 1 else all_cpus,
             "nthreads_arg": nthreads,
             "rays": n,
-            "build_ms": 1e3 * statistics.median(commits),
-            "setup_ms": 1e3 * statistics.median(setups),
-            "build_total_ms": 1e3 * statistics.median(builds),
+            **build,
             "mrays": n / cast_s / 1e6,
             "hits": int((prim >= 0).sum()),
             "t_range": "[0, inf)",
@@ -222,8 +241,12 @@ def worker_open3d(rays, vertices, triangles, repeat, hits_out):
 def run_worker(args):
     rays = load_rays(args.rays)
     vertices, triangles = load_obj(args.mesh)
-    fn = {"embreex": worker_embreex, "open3d": worker_open3d}[args.worker]
-    rows = fn(rays, vertices, triangles, args.repeat, args.hits_out)
+    if args.worker == "embreex":
+        rows = worker_embreex(rays, vertices, triangles, args.repeat, args.hits_out, pin=True)
+    elif args.worker == "embreex-build":
+        rows = worker_embreex(rays, vertices, triangles, args.repeat, None, pin=False)
+    else:
+        rows = worker_open3d(rays, vertices, triangles, args.repeat, args.hits_out)
     for r in rows:
         r["triangles"] = int(triangles.shape[0])
     print(json.dumps(rows))
@@ -237,7 +260,7 @@ def main():
     ap.add_argument("--repeat", type=int, default=5, help="runs per median (default 5)")
     ap.add_argument("--hits-dir", help="write DIR/<peer>.npz hit files")
     ap.add_argument("--peers", default=",".join(PEERS), help="comma-separated subset of " + ",".join(PEERS))
-    ap.add_argument("--worker", choices=PEERS, help=argparse.SUPPRESS)
+    ap.add_argument("--worker", choices=PEERS + ("embreex-build",), help=argparse.SUPPRESS)
     ap.add_argument("--hits-out", help=argparse.SUPPRESS)
     args = ap.parse_args()
     if args.repeat < 1:
@@ -253,10 +276,15 @@ def main():
     if args.hits_dir:
         os.makedirs(args.hits_dir, exist_ok=True)
     rows = []
+    workers = []
     for p in peers:
+        workers.append((p, p))
+        if p == "embreex":
+            workers.append((p, "embreex-build"))
+    for p, w in workers:
         cmd = [sys.executable, os.path.abspath(__file__), args.rays, args.mesh,
-               "--repeat", str(args.repeat), "--worker", p]
-        if args.hits_dir:
+               "--repeat", str(args.repeat), "--worker", w]
+        if args.hits_dir and w == p:
             cmd += ["--hits-out", os.path.join(args.hits_dir, p + ".npz")]
         out = subprocess.run(cmd, stdout=subprocess.PIPE, check=True, text=True).stdout
         rows += json.loads(out.strip().splitlines()[-1])
@@ -269,11 +297,16 @@ def main():
           f"median of {args.repeat}")
     print(f"{'peer':<10} {'threads':>7} {'build ms':>9} {'setup ms':>9} {'Mrays/s':>8}  notes")
     for r in rows:
-        note = ""
+        notes = [f"build CPU/wall {r['build_cpu_per_wall']:.2f}"]
+        if "cast_cpu_per_wall" in r:
+            notes.append(f"cast CPU/wall {r['cast_cpu_per_wall']:.2f}")
         if "mrays_hit_output" in r:
-            note = f"{r['mrays_hit_output']:.2f} Mrays/s with the full hit record (output=1)"
+            notes.append(f"{r['mrays_hit_output']:.2f} Mrays/s with the full hit record (output=1)")
+        if r.get("note"):
+            notes.append(r["note"])
+        mrays = "–" if r["mrays"] is None else f"{r['mrays']:.2f}"
         print(f"{r['peer']:<10} {r['threads']:>7} {r['build_ms']:>9.2f} {r['setup_ms']:>9.2f} "
-              f"{r['mrays']:>8.2f}  {note}")
+              f"{mrays:>8}  {'; '.join(notes)}")
 
 
 if __name__ == "__main__":

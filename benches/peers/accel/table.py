@@ -63,8 +63,8 @@ def main():
             for p in peers:
                 rays.add(p["rays"])
                 versions[p["peer"]] = p.get("version", p["peer"])
-                rows.append((mesh, kind, p["peer"], p["threads"], p["build_ms"], p["mrays"],
-                             verdicts.get(p["peer"], "")))
+                verdict = verdicts.get(p["peer"], "") if p.get("mrays") is not None else "(build only)"
+                rows.append((mesh, kind, p["peer"], p["threads"], p["build_ms"], p.get("mrays"), verdict))
 
     print("| mesh | kind | tool | threads | build ms | Mrays/s | hits vs luxel bvh |")
     print("|---|---|---|---:|---:|---:|---|")
@@ -86,9 +86,10 @@ def main():
           f"median of {os.environ.get('REPEAT', '5')} BVH builds (Embree's scene commit; the binding's "
           f"copy of the triangles into the scene is not counted)")
     print(f"- Peers: {'; '.join(versions.values())}. embreex casts one ray at a time on one thread "
-          f"(the process pinned to one CPU, BVH build included); Open3D's RaycastingScene runs with "
-          f"nthreads=1 and nthreads=0 (all {nproc} CPUs). Both peers cast over t in [0, inf) "
-          f"(t_min is ignored; Open3D also ignores t_max).")
+          f"(its process pinned to one CPU, so its 1-thread build is single-threaded too; its "
+          f"{nproc}-thread row is Embree's BVH build alone, unpinned); Open3D's RaycastingScene runs "
+          f"with nthreads=1 and nthreads=0 (all {nproc} CPUs). Both peers cast from t = 0 (t_min is "
+          f"ignored) and Open3D to t = inf (t_max is ignored).")
 
 
 if __name__ == "__main__":
