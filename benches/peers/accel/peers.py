@@ -11,7 +11,8 @@ Peers (each runs in its own child process, so that thread limits cannot leak bet
 
   embreex  Embree 4 through embreex, `EmbreeScene.run` (a serial per-ray loop over
            rtcIntersect1): single-threaded. The child pins itself to one CPU before it loads
-           Embree, so Embree's BVH build (TBB) is single-threaded too.
+           Embree, so Embree's BVH build (TBB) is single-threaded too. A second, unpinned child
+           times the BVH build alone on all CPUs (a row with mrays null).
   open3d   Open3D's `o3d.t.geometry.RaycastingScene` (Embree 4 inside), measured twice: with
            nthreads=1 for the build and the cast, and with nthreads=0 (Open3D's "automatic":
            all CPUs of the process's affinity mask).
@@ -29,11 +30,12 @@ cast_rays takes N x 6 rays only (t over [0, inf)). embreex is given t_max (its `
 casts over [0, inf). luxel's camera and random bench rays have t_min = 0 and t_max = inf, so all
 three cast the same rays; a warning is printed when the ray file has other ranges.
 
-embreex timing: its `run(..., output=1)` writes the hit record per ray through Python-level
-array stores, which costs more than Embree's traversal; `run(..., query='INTERSECT')` (the
-primitive id only) runs as a C loop. So `mrays` is measured with query='INTERSECT' (the same
-closest-hit traversal, returning only primID), and `mrays_hit_output` with output=1 (t, u, v,
-primID, geomID, Ng), which is also the run whose hits are written with --hits-dir.
+embreex timing: its `run(..., output=1)` stores the hit record per ray into arrays that the
+Cython code does not type (Python-level stores; 2-10 % slower here), while
+`run(..., query='INTERSECT')` (the primitive id only) is a C loop. So `mrays` is measured with
+query='INTERSECT' (the same closest-hit traversal, returning only primID), and
+`mrays_hit_output` with output=1 (t, u, v, primID, geomID, Ng), which is also the run whose
+hits are written with --hits-dir.
 
 --hits-dir DIR writes DIR/<peer>.npz with t (float32, inf on a miss), prim (int64, -1 on a
 miss), u, v (float32, Embree's barycentrics: the hit is (1-u-v) p0 + u p1 + v p2; 0 on a miss),
