@@ -261,6 +261,8 @@ thread_local! {
 struct Split {
     axis: usize,
     bin: usize,
+    /// The bin count the split was found with.
+    bins: usize,
     cost: f32,
 }
 
@@ -327,7 +329,7 @@ impl Builder {
             if n <= self.opts.max_leaf_size && split_cost >= n as f32 {
                 return Self::leaf(start, n, bounds);
             }
-            parts = partition_by_bin(prims, &cbounds, split, self.opts.bins);
+            parts = partition_by_bin(prims, &cbounds, split);
         }
         let (mid, lb, lc, rb, rc) = match parts {
             Some(p) => p,
@@ -358,7 +360,9 @@ impl Builder {
     /// `None` when the centroids cannot be separated.
     #[inline(never)]
     fn find_split(&self, prims: &[BuildPrim], cbounds: &Box4) -> Option<Split> {
-        let nb = self.opts.bins;
+        // Fewer bins for small nodes: with a handful of primitives the sweeps, not the
+        // binning, would dominate, and a bin per two primitives separates them as well.
+        let nb = self.opts.bins.min((prims.len() / 2).max(4));
         let mut scale = [0.0f32; 3];
         for (axis, s) in scale.iter_mut().enumerate() {
             let ext = cbounds.extent(axis);
@@ -373,7 +377,7 @@ impl Builder {
         // Two sets of bins, for even and odd primitives: neighbouring primitives often land
         // in the same bin, and one set would chain every update through memory. They live in
         // a per-thread scratch array, so that only the `nb` bins in use are cleared per node.
-        let bins = SCRATCH_BINS.with_borrow_mut(|bins2| {
+        SCRATCH_BINS.with_borrow_mut(|bins2| {
             for set in bins2.iter_mut() {
                 for axis in set.iter_mut() {
                     axis[..nb].fill(EMPTY_BIN);
@@ -397,51 +401,50 @@ impl Builder {
             for p in pairs.remainder() {
                 add(0, p);
             }
-            let mut bins = [[EMPTY_BIN; MAX_BINS]; 3];
+            let [even, odd] = bins2;
+            let mut best: Option<Split> = None;
+            let mut right_area = [0.0f32; MAX_BINS];
+            let mut right_count = [0u32; MAX_BINS];
             for axis in 0..3 {
-                for b in 0..nb {
-                    let (e, o) = (bins2[0][axis][b], bins2[1][axis][b]);
-                    bins[axis][b] = Bin {
-                        b: e.b.union(o.b),
-                        count: e.count + o.count,
-                    };
-                }
-            }
-            bins
-        });
-        let mut best: Option<Split> = None;
-        let mut right_area = [0.0f32; MAX_BINS];
-        let mut right_count = [0u32; MAX_BINS];
-        for axis in 0..3 {
-            if scale[axis] == 0.0 {
-                continue;
-            }
-            let bins = &bins[axis];
-            // Sweep from the right: area and count of bins b.. for each b.
-            let mut acc = Box4::EMPTY;
-            let mut cnt = 0;
-            for b in (1..nb).rev() {
-                acc = acc.union(bins[b].b);
-                cnt += bins[b].count;
-                right_area[b] = acc.half_area();
-                right_count[b] = cnt;
-            }
-            // Sweep from the left: a split before bin b puts bins ..b on the left.
-            let mut acc = Box4::EMPTY;
-            let mut cnt = 0;
-            for b in 1..nb {
-                acc = acc.union(bins[b - 1].b);
-                cnt += bins[b - 1].count;
-                if cnt == 0 || right_count[b] == 0 {
+                if scale[axis] == 0.0 {
                     continue;
                 }
-                let cost = acc.half_area() * cnt as f32 + right_area[b] * right_count[b] as f32;
-                if best.is_none_or(|s| cost < s.cost) {
-                    best = Some(Split { axis, bin: b, cost });
+                let bins = &mut even[axis];
+                for (e, o) in bins[..nb].iter_mut().zip(&odd[axis][..nb]) {
+                    e.b = e.b.union(o.b);
+                    e.count += o.count;
+                }
+                // Sweep from the right: area and count of bins b.. for each b.
+                let mut acc = Box4::EMPTY;
+                let mut cnt = 0;
+                for b in (1..nb).rev() {
+                    acc = acc.union(bins[b].b);
+                    cnt += bins[b].count;
+                    right_area[b] = acc.half_area();
+                    right_count[b] = cnt;
+                }
+                // Sweep from the left: a split before bin b puts bins ..b on the left.
+                let mut acc = Box4::EMPTY;
+                let mut cnt = 0;
+                for b in 1..nb {
+                    acc = acc.union(bins[b - 1].b);
+                    cnt += bins[b - 1].count;
+                    if cnt == 0 || right_count[b] == 0 {
+                        continue;
+                    }
+                    let cost = acc.half_area() * cnt as f32 + right_area[b] * right_count[b] as f32;
+                    if best.is_none_or(|s| cost < s.cost) {
+                        best = Some(Split {
+                            axis,
+                            bin: b,
+                            bins: nb,
+                            cost,
+                        });
+                    }
                 }
             }
-        }
-        best
+            best
+        })
     }
 }
 
@@ -449,12 +452,8 @@ type Parts = (usize, Box4, Box4, Box4, Box4);
 
 /// Partitions by the split's bin, computing both sides' bounds on the way; `None` if one
 /// side would be empty.
-fn partition_by_bin(
-    prims: &mut [BuildPrim],
-    cbounds: &Box4,
-    split: Split,
-    nb: usize,
-) -> Option<Parts> {
+fn partition_by_bin(prims: &mut [BuildPrim], cbounds: &Box4, split: Split) -> Option<Parts> {
+    let nb = split.bins;
     let axis = split.axis;
     let lo = cbounds.lo[axis];
     let scale = nb as f32 / cbounds.extent(axis);
