@@ -275,6 +275,25 @@ fn run(cli: &Cli) -> anyhow::Result<()> {
     }
 }
 
+/// Refuses, before any work, an output path whose folder does not exist or that is a folder.
+fn check_output_folder(path: &Path) -> anyhow::Result<()> {
+    let folder = match path.parent() {
+        Some(p) if !p.as_os_str().is_empty() => p,
+        _ => Path::new("."),
+    };
+    if !folder.is_dir() {
+        bail!(
+            "{}: cannot write: the folder '{}' does not exist",
+            path.display(),
+            folder.display()
+        );
+    }
+    if path.is_dir() {
+        bail!("{}: cannot write: it is a folder", path.display());
+    }
+    Ok(())
+}
+
 fn is_stdio(p: &Path) -> bool {
     p.as_os_str() == "-"
 }
@@ -345,19 +364,7 @@ fn convert(a: &ConvertArgs, read: &MeshReadOptions, quiet: bool) -> anyhow::Resu
         a.output.display().to_string()
     };
     if !is_stdio(&a.output) {
-        let folder = match a.output.parent() {
-            Some(p) if !p.as_os_str().is_empty() => p,
-            _ => Path::new("."),
-        };
-        if !folder.is_dir() {
-            bail!(
-                "{out_name}: cannot write: the folder '{}' does not exist",
-                folder.display()
-            );
-        }
-        if a.output.is_dir() {
-            bail!("{out_name}: cannot write: it is a folder");
-        }
+        check_output_folder(&a.output)?;
     }
     let (_, file) = load(&a.input, read, quiet)?;
     let mut mesh: PolyMesh = file.mesh;

@@ -139,26 +139,13 @@ fn check_output_path(path: &Path, ext: &str) -> anyhow::Result<()> {
             path.display()
         )));
     }
-    let folder = match path.parent() {
-        Some(p) if !p.as_os_str().is_empty() => p,
-        _ => Path::new("."),
-    };
-    if !folder.is_dir() {
-        bail!(
-            "{}: cannot write: the folder '{}' does not exist",
-            path.display(),
-            folder.display()
-        );
-    }
-    if path.is_dir() {
-        bail!("{}: cannot write: it is a folder", path.display());
-    }
-    Ok(())
+    crate::check_output_folder(path)
 }
 
 /// Rays from an N×6 or N×8 array of float32 (float64 is accepted and rounded).
-fn rays_from_array(path: &Path, a: &NpyArray) -> anyhow::Result<Vec<RayQuery>> {
-    let shape = a.shape();
+fn rays_from_array(path: &Path, a: NpyArray) -> anyhow::Result<Vec<RayQuery>> {
+    let (shape, data) = a.into_parts();
+    let shape = &shape[..];
     let cols = match shape {
         [_, c @ (6 | 8)] => *c,
         _ => bail!(
@@ -167,13 +154,13 @@ fn rays_from_array(path: &Path, a: &NpyArray) -> anyhow::Result<Vec<RayQuery>> {
             path.display()
         ),
     };
-    let values: Vec<f32> = match a.data() {
-        NpyData::F32(v) => v.clone(),
+    let values: Vec<f32> = match data {
+        NpyData::F32(v) => v,
         NpyData::F64(v) => v.iter().map(|&x| x as f32).collect(),
         other => bail!(
             "{}: expected float32 rays, found {}",
             path.display(),
-            dtype_name(other)
+            other.dtype().name()
         ),
     };
     Ok(values
@@ -190,18 +177,6 @@ fn rays_from_array(path: &Path, a: &NpyArray) -> anyhow::Result<Vec<RayQuery>> {
             }
         })
         .collect())
-}
-
-fn dtype_name(d: &NpyData) -> &'static str {
-    match d {
-        NpyData::F32(_) => "float32",
-        NpyData::F64(_) => "float64",
-        NpyData::I64(_) => "int64",
-        NpyData::I32(_) => "int32",
-        NpyData::U32(_) => "uint32",
-        NpyData::U8(_) => "uint8",
-        NpyData::Bool(_) => "bool",
-    }
 }
 
 /// Why a query can have no hit, for the warning about invalid rows.
@@ -227,8 +202,7 @@ pub(crate) fn raycast(a: &RaycastArgs, read: &MeshReadOptions, quiet: bool) -> a
     check_output_path(&a.output, "npz")?;
     let pool = pool(a.threads)?;
     let array = luxel_io::npy::read_npy_file(&a.rays)?;
-    let queries = rays_from_array(&a.rays, &array)?;
-    drop(array);
+    let queries = rays_from_array(&a.rays, array)?;
     let invalid: Vec<(usize, &str)> = queries
         .iter()
         .enumerate()
