@@ -73,11 +73,15 @@ fn bench(c: &mut Criterion) {
     let mut g = c.benchmark_group("build");
     g.sample_size(10);
     g.bench_function("bvh", |b| b.iter(|| Bvh::build(tris).unwrap()));
-    g.bench_function("wide-bvh", |b| b.iter(|| WideBvh::build(tris).unwrap()));
+    g.bench_function("wide-bvh", |b| {
+        b.iter(|| WideBvh::<_, 8>::build(tris).unwrap());
+    });
     g.finish();
 
     let bvh = Bvh::build(tris).unwrap();
-    let wide = WideBvh::build(tris).unwrap();
+    let wide8: WideBvh<_, 8> = WideBvh::build(tris).unwrap();
+    let wide8_sse: WideBvh<_, 8> = WideBvh::build(tris).unwrap().with_avx(false);
+    let wide4: WideBvh<_, 4> = WideBvh::build(tris).unwrap();
     for (name, rays) in [
         ("camera", camera_rays(512)),
         ("random", random_rays(1 << 18)),
@@ -85,7 +89,12 @@ fn bench(c: &mut Criterion) {
         let mut g = c.benchmark_group(format!("closest_hit/{name}"));
         g.sample_size(10);
         g.throughput(Throughput::Elements(rays.len() as u64));
-        for (accel_name, accel) in [("bvh", &bvh as &dyn Accel), ("wide-bvh", &wide)] {
+        for (accel_name, accel) in [
+            ("bvh", &bvh as &dyn Accel),
+            ("wide-bvh", &wide8),
+            ("wide-bvh-sse", &wide8_sse),
+            ("wide-bvh-4", &wide4),
+        ] {
             g.bench_function(format!("{accel_name}/1-thread"), |b| {
                 b.iter(|| {
                     rays.iter()

@@ -10,6 +10,8 @@ use crate::intersect::ray_triangle::coverage_candidates;
 use crate::intersect::ray_triangle::{
     intersect_triangle, intersect_triangle_moller_trumbore, triangle_surface,
 };
+#[cfg(target_arch = "x86_64")]
+use crate::intersect::ray_triangle::{intersect_triangles4, Packet4};
 use crate::ray::PreparedRay;
 use luxel_math::{Bounds3, Point3};
 
@@ -261,6 +263,26 @@ impl Primitives for Triangles<'_> {
         any: bool,
     ) -> Option<(usize, PrimHit)> {
         let count = count.min(4);
+        #[cfg(target_arch = "x86_64")]
+        if self.test == TriangleTest::Watertight {
+            // All four lanes at once; lanes with an exactly zero edge function fall through
+            // to the scalar test below, which decides them in f64.
+            match intersect_triangles4(ray, &packet.v, count, t_min, *t_max, any) {
+                Packet4::Miss => return None,
+                Packet4::Hit(lane, h) => {
+                    *t_max = h.t;
+                    return Some((
+                        lane,
+                        PrimHit {
+                            t: h.t,
+                            u: h.b1,
+                            v: h.b2,
+                        },
+                    ));
+                }
+                Packet4::Scalar => {}
+            }
+        }
         // The watertight test's coverage half on all four lanes at once rejects most
         // triangles; the ones it keeps get the full scalar test, so results are exactly the
         // scalar test's.

@@ -20,7 +20,7 @@ pub enum AccelKind {
     KdTree,
     /// A binary BVH built with binned SAH.
     Bvh,
-    /// A 4-wide BVH collapsed from the binary one.
+    /// An 8-wide BVH collapsed from the binary one.
     WideBvh,
 }
 

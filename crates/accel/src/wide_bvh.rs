@@ -1,16 +1,22 @@
-//! The 4-wide BVH: the binary SAH tree collapsed so that each node holds up to four
-//! children, whose boxes are stored as structure-of-arrays and tested together.
+//! The wide BVH: the binary SAH tree collapsed so that each node holds up to `W` (8 by
+//! default, or 4) children, whose boxes are stored as structure-of-arrays and tested together.
 //!
 //! Collapsing follows Wald, Benthin and Boulos, *Getting Rid of Packets: Efficient SIMD
 //! Single-Ray Traversal using Multi-branching BVHs*, IEEE Symposium on Interactive Ray
 //! Tracing 2008: starting from a binary node's two children, the interior child with the
-//! largest surface area is repeatedly replaced by its own two children until there are four.
-//! One node visit then tests four boxes with the same instructions (the compiler vectorizes
-//! the lane loops), halving the depth and the number of visits of the binary tree.
+//! largest surface area is repeatedly replaced by its own two children until there are `W`.
+//! One node visit then tests all the boxes with the same instructions: two SSE groups of four
+//! for an 8-wide node, or one AVX group of eight where the CPU has AVX2 (detected at run
+//! time; the traversal is then compiled for AVX2 as a whole). Both give the same hits.
 //!
-//! Traversal visits hit children nearest first: leaves are tested at once, interior children
-//! sorted by entry distance and the farther ones pushed with that distance, so that a popped
-//! node already farther than the closest hit is skipped.
+//! Leaves are packets of four triangles in structure-of-arrays form, tested together (see
+//! [`Primitives::intersect_packet`]).
+//!
+//! Traversal visits hit children nearest first: leaves are tested at once (skipping those
+//! that start beyond the closest hit so far), interior children sorted by entry distance and
+//! the farther ones pushed with that distance, so that a popped node already farther than
+//! the closest hit is skipped. The hit children's nodes are prefetched while the leaves are
+//! tested.
 
 use crate::bvh::{build_tree, gather_leaves, half_area, BuildNode, BvhOptions, STACK_SIZE};
 use crate::error::AccelError;
@@ -25,35 +31,36 @@ mod lanes;
 use lanes::LaneRay;
 use luxel_math::Bounds3;
 
-const WIDTH: usize = 4;
+/// The widest node the traversal stack is sized for.
+const MAX_WIDTH: usize = 8;
 
-/// A node: four child boxes as structure-of-arrays, and per child either a node index
-/// (`count == 0`) or a leaf's primitive range. 128 bytes.
+/// A node: `W` (4 or 8) child boxes as structure-of-arrays, and per child either a node
+/// index (`count == 0`) or a leaf's primitive range. 128 bytes for 4, 256 for 8.
 #[derive(Clone, Copy, Debug)]
 #[repr(C, align(64))]
-struct Node4 {
-    /// `[min x, max x, min y, max y, min z, max z]`, each for the four lanes.
-    bounds: [[f32; WIDTH]; 6],
+struct Node<const W: usize> {
+    /// `[min x, max x, min y, max y, min z, max z]`, each for the `W` lanes.
+    bounds: [[f32; W]; 6],
     /// Child node index, or a leaf's first packet.
-    child: [u32; WIDTH],
+    child: [u32; W],
     /// A leaf's primitive count; 0 for an interior child or an empty lane.
-    count: [u16; WIDTH],
+    count: [u16; W],
     /// Bit `l` set when lane `l` is a leaf.
     leaf_mask: u32,
 }
 
-impl Node4 {
-    const EMPTY: Node4 = Node4 {
+impl<const W: usize> Node<W> {
+    const EMPTY: Self = Self {
         bounds: [
-            [f32::INFINITY; WIDTH],
-            [f32::NEG_INFINITY; WIDTH],
-            [f32::INFINITY; WIDTH],
-            [f32::NEG_INFINITY; WIDTH],
-            [f32::INFINITY; WIDTH],
-            [f32::NEG_INFINITY; WIDTH],
+            [f32::INFINITY; W],
+            [f32::NEG_INFINITY; W],
+            [f32::INFINITY; W],
+            [f32::NEG_INFINITY; W],
+            [f32::INFINITY; W],
+            [f32::NEG_INFINITY; W],
         ],
-        child: [u32::MAX; WIDTH],
-        count: [0; WIDTH],
+        child: [u32::MAX; W],
+        count: [0; W],
         leaf_mask: 0,
     };
 
@@ -67,11 +74,12 @@ impl Node4 {
     }
 }
 
-/// A 4-wide BVH over primitives `P`, collapsed from the binned-SAH binary tree.
+/// A `W`-wide BVH (8 by default, or 4) over primitives `P`, collapsed from the binned-SAH
+/// binary tree.
 #[derive(Debug)]
-pub struct WideBvh<P: Primitives> {
+pub struct WideBvh<P: Primitives, const W: usize = 8> {
     prims: P,
-    nodes: Vec<Node4>,
+    nodes: Vec<Node<W>>,
     /// When the whole tree is one leaf (at most `max_leaf_size` primitives), its range.
     root_leaf: Option<(u32, u32)>,
     /// Leaves as packets of up to four primitives; a leaf lane names its first packet and
@@ -80,15 +88,34 @@ pub struct WideBvh<P: Primitives> {
     /// The primitive index of each packet lane (`u32::MAX` for an unused one).
     packet_ids: Vec<[u32; 4]>,
     stats: BuildStats,
+    /// Queries use the AVX node test.
+    avx: bool,
+}
+
+/// Whether the AVX node test can run: 8-wide nodes, on an x86-64 CPU with AVX2.
+fn avx_available<const W: usize>() -> bool {
+    #[cfg(target_arch = "x86_64")]
+    {
+        W == 8 && std::arch::is_x86_feature_detected!("avx2")
+    }
+    #[cfg(not(target_arch = "x86_64"))]
+    {
+        false
+    }
 }
 
 /// Collapses the binary tree below `node` into `nodes`; returns the new node's index.
-fn collapse(node: &BuildNode, nodes: &mut Vec<Node4>, depth: usize, stats: &mut BuildStats) -> u32 {
+fn collapse<const W: usize>(
+    node: &BuildNode,
+    nodes: &mut Vec<Node<W>>,
+    depth: usize,
+    stats: &mut BuildStats,
+) -> u32 {
     let BuildNode::Interior { children, .. } = node else {
         unreachable!("collapse starts at interior nodes");
     };
     let mut kids: Vec<&BuildNode> = vec![&children[0], &children[1]];
-    while kids.len() < WIDTH {
+    while kids.len() < W {
         // Open the interior child with the largest surface area.
         let pick = kids
             .iter()
@@ -104,7 +131,7 @@ fn collapse(node: &BuildNode, nodes: &mut Vec<Node4>, depth: usize, stats: &mut 
         kids.push(&children[1]);
     }
     let index = nodes.len();
-    nodes.push(Node4::EMPTY);
+    nodes.push(Node::EMPTY);
     stats.max_depth = stats.max_depth.max(depth);
     for (lane, kid) in kids.iter().enumerate() {
         nodes[index].set_bounds(lane, kid.bounds());
@@ -126,7 +153,30 @@ fn collapse(node: &BuildNode, nodes: &mut Vec<Node4>, depth: usize, stats: &mut 
     index as u32
 }
 
-impl<P: Primitives> WideBvh<P> {
+/// Asks the cache for the child nodes in `mask` while the leaves are tested.
+#[inline(always)]
+fn prefetch_children<const W: usize>(nodes: &[Node<W>], node: &Node<W>, mut mask: u32) {
+    #[cfg(target_arch = "x86_64")]
+    while mask != 0 {
+        let l = mask.trailing_zeros() as usize;
+        mask &= mask - 1;
+        if let Some(child) = nodes.get(node.child[l] as usize) {
+            let p = std::ptr::from_ref(child).cast::<i8>();
+            // SAFETY: SSE is x86-64 baseline; a prefetch never faults, and every `p + 64 i`
+            // lies inside the node (a multiple of 64 bytes by its alignment).
+            unsafe {
+                use std::arch::x86_64::{_mm_prefetch, _MM_HINT_T0};
+                for line in 0..size_of::<Node<W>>() / 64 {
+                    _mm_prefetch::<_MM_HINT_T0>(p.add(64 * line));
+                }
+            }
+        }
+    }
+    #[cfg(not(target_arch = "x86_64"))]
+    let _ = (nodes, node, mask);
+}
+
+impl<P: Primitives, const W: usize> WideBvh<P, W> {
     /// Builds with default options.
     ///
     /// # Errors
@@ -140,6 +190,7 @@ impl<P: Primitives> WideBvh<P> {
     /// # Errors
     /// [`AccelError::InvalidOption`] for options out of range; too many primitives.
     pub fn build_with(prims: P, opts: &BvhOptions) -> Result<Self, AccelError> {
+        const { assert!(W == 4 || W == 8, "a wide BVH is 4 or 8 wide") };
         let (built, build_time) = timed(|| -> Result<_, AccelError> {
             let (root, refs) = build_tree(&prims, opts)?;
             let leaves = gather_leaves(&prims, &refs);
@@ -177,7 +228,7 @@ impl<P: Primitives> WideBvh<P> {
                 first
             };
             for node in &mut nodes {
-                for lane in 0..WIDTH {
+                for lane in 0..W {
                     if node.count[lane] > 0 {
                         node.child[lane] =
                             pack_range(node.child[lane] as usize, node.count[lane] as usize);
@@ -189,7 +240,7 @@ impl<P: Primitives> WideBvh<P> {
         });
         let (nodes, root_leaf, packets, packet_ids, mut stats) = built?;
         stats.build_time = build_time;
-        stats.memory_bytes = nodes.capacity() * size_of::<Node4>()
+        stats.memory_bytes = nodes.capacity() * size_of::<Node<W>>()
             + packets.capacity() * size_of::<P::Packet>()
             + packet_ids.capacity() * size_of::<[u32; 4]>();
         Ok(Self {
@@ -199,6 +250,7 @@ impl<P: Primitives> WideBvh<P> {
             packets,
             packet_ids,
             stats,
+            avx: avx_available::<W>(),
         })
     }
 
@@ -207,7 +259,41 @@ impl<P: Primitives> WideBvh<P> {
         &self.prims
     }
 
+    /// Whether queries use the AVX node test (8-wide nodes on a CPU with AVX2).
+    #[must_use]
+    pub fn uses_avx(&self) -> bool {
+        self.avx
+    }
+
+    /// The same tree, with the AVX node test when `on` and the CPU supports it, else the
+    /// SSE one; both find exactly the same hits (for comparing them).
+    #[must_use]
+    pub fn with_avx(mut self, on: bool) -> Self {
+        self.avx = on && avx_available::<W>();
+        self
+    }
+
     fn traverse(&self, query: &RayQuery, any: bool) -> Option<Hit> {
+        #[cfg(target_arch = "x86_64")]
+        if self.avx {
+            // SAFETY: `avx` is set only where `avx_available` found AVX2 (and so AVX).
+            return unsafe { self.traverse_avx(query, any) };
+        }
+        self.traverse_with::<false>(query, any)
+    }
+
+    /// The traversal compiled for AVX2, with the 8-lane node test.
+    ///
+    /// # Safety
+    /// The CPU must support AVX2.
+    #[cfg(target_arch = "x86_64")]
+    #[target_feature(enable = "avx2")]
+    unsafe fn traverse_avx(&self, query: &RayQuery, any: bool) -> Option<Hit> {
+        self.traverse_with::<true>(query, any)
+    }
+
+    #[inline(always)]
+    fn traverse_with<const AVX: bool>(&self, query: &RayQuery, any: bool) -> Option<Hit> {
         let ray = prepare(query)?;
         let t_min = query.t_min;
         let mut t_max = query.t_max;
@@ -243,17 +329,28 @@ impl<P: Primitives> WideBvh<P> {
         }
 
         let lanes = LaneRay::new(&SlabRay::new(&ray));
-        let mut stack: Stack<(u32, f32), { STACK_SIZE * (WIDTH - 1) + 1 }> = Stack::new();
+        let mut stack: Stack<(u32, f32), { STACK_SIZE * (MAX_WIDTH - 1) + 1 }> = Stack::new();
         let mut current = 0u32;
         loop {
             let node = &self.nodes[current as usize];
+            #[cfg(target_arch = "x86_64")]
+            let (tn, hit_mask) = if AVX {
+                // SAFETY: `AVX` is true only inside `traverse_avx`, whose caller checked AVX2.
+                unsafe { lanes.test_avx(&node.bounds, t_min, t_max) }
+            } else {
+                lanes.test(&node.bounds, t_min, t_max)
+            };
+            #[cfg(not(target_arch = "x86_64"))]
             let (tn, hit_mask) = lanes.test(&node.bounds, t_min, t_max);
-            // Leaves first, in lane order: they shrink t_max before the children are ordered.
+            prefetch_children(&self.nodes, node, hit_mask & !node.leaf_mask);
+            // Leaves first, nearest first: they shrink t_max before the children are
+            // ordered, and a leaf beyond the closest hit so far is skipped.
             let mut leaves = hit_mask & node.leaf_mask;
             while leaves != 0 {
                 let l = leaves.trailing_zeros() as usize;
                 leaves &= leaves - 1;
-                if test_leaf(node.child[l], u32::from(node.count[l]), &mut t_max) {
+                if tn[l] <= t_max && test_leaf(node.child[l], u32::from(node.count[l]), &mut t_max)
+                {
                     return best;
                 }
             }
@@ -281,7 +378,7 @@ impl<P: Primitives> WideBvh<P> {
                     }
                 }
                 _ => {
-                    let mut kids = [(0u32, 0f32); WIDTH];
+                    let mut kids = [(0u32, 0f32); MAX_WIDTH];
                     let mut k = 0;
                     while inner != 0 {
                         let l = inner.trailing_zeros() as usize;
@@ -289,7 +386,7 @@ impl<P: Primitives> WideBvh<P> {
                         kids[k] = (node.child[l], tn[l]);
                         k += 1;
                     }
-                    // Insertion sort by entry distance (three or four).
+                    // Insertion sort by entry distance (three to eight).
                     for i in 1..k {
                         let mut j = i;
                         while j > 0 && kids[j - 1].1 > kids[j].1 {
@@ -325,7 +422,7 @@ impl<P: Primitives> WideBvh<P> {
     }
 }
 
-impl<P: Primitives> Accel for WideBvh<P> {
+impl<P: Primitives, const W: usize> Accel for WideBvh<P, W> {
     fn closest_hit(&self, query: &RayQuery) -> Option<Hit> {
         self.traverse(query, false)
     }

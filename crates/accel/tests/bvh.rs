@@ -122,8 +122,12 @@ fn check_against_brute(positions: &[Point3], indices: &[[u32; 3]], qs: &[RayQuer
         },
     ] {
         let binary = Bvh::build_with(tris, &opts).unwrap();
-        let wide = WideBvh::build_with(tris, &opts).unwrap();
-        for bvh in [&binary as &dyn Accel, &wide] {
+        let wide4: WideBvh<_, 4> = WideBvh::build_with(tris, &opts).unwrap();
+        let wide8: WideBvh<_, 8> = WideBvh::build_with(tris, &opts).unwrap();
+        // The 8-wide tree with the SSE node test too, where the CPU would pick AVX.
+        let wide8_sse: WideBvh<_, 8> = WideBvh::build_with(tris, &opts).unwrap().with_avx(false);
+        assert!(!wide4.uses_avx() && !wide8_sse.uses_avx());
+        for bvh in [&binary as &dyn Accel, &wide4, &wide8, &wide8_sse] {
             let mut hits = 0;
             for q in qs {
                 let want = brute.closest_hit(q);

@@ -16,7 +16,7 @@ use std::time::Instant;
 pub(crate) enum AccelArg {
     /// Binary BVH, binned SAH.
     Bvh,
-    /// 4-wide BVH (the fastest).
+    /// 8-wide BVH (the fastest).
     WideBvh,
     /// SAH KD-tree.
     Kdtree,

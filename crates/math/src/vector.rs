@@ -153,11 +153,11 @@ macro_rules! xyz_common {
             /// Component `i` (0 = x, 1 = y, 2 = z). Panics for `i > 2`.
             #[inline]
             fn index(&self, i: usize) -> &$s {
-                match i {
-                    0 => &self.x,
-                    1 => &self.y,
-                    2 => &self.z,
-                    _ => panic!("component index {i} out of range 0..3"),
+                // An address computation, not a branch on `i`: axis indices picked per ray
+                // (the largest direction component, say) are not predictable.
+                match [&self.x, &self.y, &self.z].get(i) {
+                    Some(c) => c,
+                    None => panic!("component index {i} out of range 0..3"),
                 }
             }
         }

@@ -287,6 +287,190 @@ pub(crate) fn coverage_candidates(ray: &PreparedRay, v: &[[[f32; 4]; 3]; 3]) -> 
     }
 }
 
+/// What [`intersect_triangles4`] found.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub(crate) enum Packet4 {
+    /// No lane is hit.
+    Miss,
+    /// The closest lane hit (or with `any`, the first in lane order) and its hit.
+    Hit(usize, TriangleHit),
+    /// Some lane has an edge function that is exactly zero, which the scalar test decides in
+    /// f64: run [`intersect_triangle`] on the lanes instead.
+    Scalar,
+}
+
+/// The watertight test of [`intersect_triangle`] on the first `count` (at most 4) triangles
+/// of `v` (`v[vertex][axis][lane]`) at once, with the same operations in the same order on
+/// each lane, so that every lane's result is the scalar test's bit for bit.
+///
+/// Of the lanes hit within `[t_min, t_max]` it returns the one with the smallest `t`, the
+/// highest such lane on a tie; with `any`, the lowest lane hit. This is what testing the
+/// lanes in order with [`intersect_triangle`] gives when each hit shrinks `t_max` to its `t`
+/// (a tie passes the inclusive test and replaces the earlier lane), and, with `any`, stops
+/// at the first hit.
+#[cfg(target_arch = "x86_64")]
+#[inline]
+#[must_use]
+pub(crate) fn intersect_triangles4(
+    ray: &PreparedRay,
+    v: &[[[f32; 4]; 3]; 3],
+    count: usize,
+    t_min: f32,
+    t_max: f32,
+    any: bool,
+) -> Packet4 {
+    use std::arch::x86_64::*;
+    let [kx, ky, kz] = ray.k;
+    let [sx, sy, sz] = ray.shear;
+    let o = ray.ray().origin;
+    let lanes = (1u32 << count.min(4)) - 1;
+    // SAFETY: SSE and SSE2 are part of the x86-64 baseline; every load reads the four
+    // initialized `f32`s of a `[f32; 4]` and every store writes four into a `[f32; 4]`, both
+    // unaligned (no alignment requirement).
+    unsafe {
+        let (ox, oy, oz) = (_mm_set1_ps(o[kx]), _mm_set1_ps(o[ky]), _mm_set1_ps(o[kz]));
+        let (vsx, vsy) = (_mm_set1_ps(sx), _mm_set1_ps(sy));
+        let sheared = |k: usize| {
+            // a = p - o, then ax = a[kx] + sx * az and ay = a[ky] + sy * az.
+            let z = _mm_sub_ps(_mm_loadu_ps(v[k][kz].as_ptr()), oz);
+            let x = _mm_sub_ps(_mm_loadu_ps(v[k][kx].as_ptr()), ox);
+            let y = _mm_sub_ps(_mm_loadu_ps(v[k][ky].as_ptr()), oy);
+            (
+                _mm_add_ps(x, _mm_mul_ps(vsx, z)),
+                _mm_add_ps(y, _mm_mul_ps(vsy, z)),
+                z,
+            )
+        };
+        let (ax, ay, az) = sheared(0);
+        let (bx, by, bz) = sheared(1);
+        let (cx, cy, cz) = sheared(2);
+        let e0 = _mm_sub_ps(_mm_mul_ps(bx, cy), _mm_mul_ps(by, cx));
+        let e1 = _mm_sub_ps(_mm_mul_ps(cx, ay), _mm_mul_ps(cy, ax));
+        let e2 = _mm_sub_ps(_mm_mul_ps(ax, by), _mm_mul_ps(ay, bx));
+        let zero = _mm_setzero_ps();
+        let any_zero = _mm_or_ps(
+            _mm_or_ps(_mm_cmpeq_ps(e0, zero), _mm_cmpeq_ps(e1, zero)),
+            _mm_cmpeq_ps(e2, zero),
+        );
+        if _mm_movemask_ps(any_zero) as u32 & lanes != 0 {
+            return Packet4::Scalar;
+        }
+        let any_neg = _mm_or_ps(
+            _mm_or_ps(_mm_cmplt_ps(e0, zero), _mm_cmplt_ps(e1, zero)),
+            _mm_cmplt_ps(e2, zero),
+        );
+        let any_pos = _mm_or_ps(
+            _mm_or_ps(_mm_cmpgt_ps(e0, zero), _mm_cmpgt_ps(e1, zero)),
+            _mm_cmpgt_ps(e2, zero),
+        );
+        let mut ok = _mm_movemask_ps(_mm_and_ps(any_neg, any_pos)) as u32 ^ 0xf;
+        ok &= lanes;
+        if ok == 0 {
+            return Packet4::Miss;
+        }
+        let det = _mm_add_ps(_mm_add_ps(e0, e1), e2);
+        let abs_mask = _mm_castsi128_ps(_mm_set1_epi32(0x7fff_ffff));
+        let abs = |x: __m128| _mm_and_ps(x, abs_mask);
+        let inf = _mm_set1_ps(f32::INFINITY);
+        // det != 0 and finite (false for NaN).
+        let det_ok = _mm_and_ps(_mm_cmpneq_ps(det, zero), _mm_cmplt_ps(abs(det), inf));
+        ok &= _mm_movemask_ps(det_ok) as u32;
+        if ok == 0 {
+            return Packet4::Miss;
+        }
+        let vsz = _mm_set1_ps(sz);
+        let (azs, bzs, czs) = (
+            _mm_mul_ps(vsz, az),
+            _mm_mul_ps(vsz, bz),
+            _mm_mul_ps(vsz, cz),
+        );
+        let t_scaled = _mm_add_ps(
+            _mm_add_ps(_mm_mul_ps(e0, azs), _mm_mul_ps(e1, bzs)),
+            _mm_mul_ps(e2, czs),
+        );
+        let inv_det = _mm_div_ps(_mm_set1_ps(1.0), det);
+        let t = _mm_mul_ps(t_scaled, inv_det);
+        let in_range = _mm_and_ps(
+            _mm_and_ps(
+                _mm_cmpge_ps(t, _mm_set1_ps(t_min)),
+                _mm_cmple_ps(t, _mm_set1_ps(t_max)),
+            ),
+            _mm_cmplt_ps(abs(t), inf),
+        );
+        ok &= _mm_movemask_ps(in_range) as u32;
+        if ok == 0 {
+            return Packet4::Miss;
+        }
+        if t_min >= 0.0 {
+            // `t_error_bound`, lane by lane, in the same order.
+            let max3 =
+                |a: __m128, b: __m128, c: __m128| _mm_max_ps(_mm_max_ps(abs(a), abs(b)), abs(c));
+            let (max_x, max_y, max_z) = (max3(ax, bx, cx), max3(ay, by, cy), max3(az, bz, cz));
+            let (max_zs, max_e) = (max3(azs, bzs, czs), max3(e0, e1, e2));
+            let g = |n: u32| _mm_set1_ps(gamma(n));
+            let two = _mm_set1_ps(2.0);
+            let delta_x = _mm_mul_ps(g(5), _mm_add_ps(max_x, _mm_mul_ps(two, max_z)));
+            let delta_y = _mm_mul_ps(g(5), _mm_add_ps(max_y, _mm_mul_ps(two, max_z)));
+            let delta_z = _mm_mul_ps(g(3), max_zs);
+            let delta_e = _mm_mul_ps(
+                two,
+                _mm_add_ps(
+                    _mm_add_ps(
+                        _mm_mul_ps(_mm_mul_ps(g(2), max_x), max_y),
+                        _mm_mul_ps(delta_y, max_x),
+                    ),
+                    _mm_mul_ps(delta_x, max_y),
+                ),
+            );
+            let sum = _mm_add_ps(
+                _mm_add_ps(
+                    _mm_mul_ps(_mm_mul_ps(g(3), max_e), max_zs),
+                    _mm_mul_ps(delta_e, max_zs),
+                ),
+                _mm_mul_ps(delta_z, max_e),
+            );
+            let bound = _mm_mul_ps(_mm_mul_ps(_mm_set1_ps(3.0), sum), abs(inv_det));
+            ok &= _mm_movemask_ps(_mm_cmpgt_ps(t, bound)) as u32;
+            if ok == 0 {
+                return Packet4::Miss;
+            }
+        }
+        let mut ts = [0f32; 4];
+        _mm_storeu_ps(ts.as_mut_ptr(), t);
+        let lane = if any {
+            ok.trailing_zeros() as usize
+        } else {
+            // The smallest t; the highest lane among equal ones.
+            let mut best = ok.trailing_zeros() as usize;
+            let mut rest = ok & (ok - 1);
+            while rest != 0 {
+                let l = rest.trailing_zeros() as usize;
+                rest &= rest - 1;
+                if ts[l] <= ts[best] {
+                    best = l;
+                }
+            }
+            best
+        };
+        let mut inv = [0f32; 4];
+        _mm_storeu_ps(inv.as_mut_ptr(), inv_det);
+        let mut es = [[0f32; 4]; 3];
+        _mm_storeu_ps(es[0].as_mut_ptr(), e0);
+        _mm_storeu_ps(es[1].as_mut_ptr(), e1);
+        _mm_storeu_ps(es[2].as_mut_ptr(), e2);
+        let inv_det = inv[lane];
+        Packet4::Hit(
+            lane,
+            TriangleHit {
+                t: ts[lane],
+                b0: es[0][lane] * inv_det,
+                b1: es[1][lane] * inv_det,
+                b2: es[2][lane] * inv_det,
+            },
+        )
+    }
+}
+
 /// Without SSE every lane is a candidate: the scalar test decides.
 #[cfg(not(target_arch = "x86_64"))]
 #[inline]
@@ -719,6 +903,93 @@ mod tests {
             hits > 5000 && rejected > 30_000,
             "{hits} hits, {rejected} rejected"
         );
+    }
+
+    /// The scalar test on the lanes in order, each hit shrinking `t_max`: what
+    /// `intersect_triangles4` must reproduce.
+    fn lanes_in_order(
+        ray: &PreparedRay,
+        tris: &[[Point3; 3]],
+        t_min: f32,
+        mut t_max: f32,
+        any: bool,
+    ) -> Option<(usize, TriangleHit)> {
+        let mut best = None;
+        for (lane, t) in tris.iter().enumerate() {
+            if let Some(h) = intersect_triangle(ray, t[0], t[1], t[2], t_min, t_max) {
+                t_max = h.t;
+                best = Some((lane, h));
+                if any {
+                    break;
+                }
+            }
+        }
+        best
+    }
+
+    #[cfg(target_arch = "x86_64")]
+    #[test]
+    fn four_lanes_at_once_are_the_scalar_test_bit_for_bit() {
+        let mut rng = Rng::for_sample(12, 0, 0);
+        let mut r = |s: f32| (rng.uniform_f32() - 0.5) * s;
+        let (mut hits, mut scalar) = (0, 0);
+        for case in 0..40_000 {
+            let c = Point3::new(r(2.0), r(2.0), r(2.0));
+            let s = [1.0, 0.2, 1e-3][case % 3];
+            let mut tris: Vec<[Point3; 3]> = (0..4)
+                .map(|_| [0, 1, 2].map(|_| c + Vector3::new(r(s), r(s), r(s))))
+                .collect();
+            match case % 5 {
+                // Lanes 0 and 1 share an edge; aim at its middle.
+                0 => {
+                    tris[1][0] = tris[0][0];
+                    tris[1][1] = tris[0][1];
+                }
+                // Two identical lanes: a tie.
+                1 => tris[2] = tris[1],
+                // A degenerate lane.
+                2 => tris[3][2] = tris[3][0],
+                _ => {}
+            }
+            let target = if case % 5 == 0 {
+                tris[0][0].lerp(tris[0][1], 0.5)
+            } else {
+                c
+            };
+            let mut v = [[[0.0; 4]; 3]; 3];
+            for (lane, t) in tris.iter().enumerate() {
+                for (k, p) in t.iter().enumerate() {
+                    v[k][0][lane] = p.x;
+                    v[k][1][lane] = p.y;
+                    v[k][2][lane] = p.z;
+                }
+            }
+            let o = Point3::new(r(6.0), r(6.0), r(6.0));
+            let ray = PreparedRay::new(Ray::new(o, target - o)).unwrap();
+            let count = 1 + case % 4;
+            let (t_min, t_max) = match case % 7 {
+                0 => (-1.0, f32::INFINITY),
+                1 => (0.5, 1.0),
+                _ => (0.0, f32::INFINITY),
+            };
+            for any in [false, true] {
+                let want = lanes_in_order(&ray, &tris[..count], t_min, t_max, any);
+                match intersect_triangles4(&ray, &v, count, t_min, t_max, any) {
+                    Packet4::Scalar => scalar += 1,
+                    Packet4::Miss => assert_eq!(want, None, "case {case}"),
+                    Packet4::Hit(lane, h) => {
+                        hits += 1;
+                        let (wl, wh) = want.unwrap_or_else(|| panic!("case {case}: spurious"));
+                        assert_eq!(lane, wl, "case {case}");
+                        assert_eq!(h.t.to_bits(), wh.t.to_bits(), "case {case}");
+                        assert_eq!(h.b0.to_bits(), wh.b0.to_bits(), "case {case}");
+                        assert_eq!(h.b1.to_bits(), wh.b1.to_bits(), "case {case}");
+                        assert_eq!(h.b2.to_bits(), wh.b2.to_bits(), "case {case}");
+                    }
+                }
+            }
+        }
+        assert!(hits > 10_000 && scalar > 0, "{hits} hits, {scalar} scalar");
     }
 
     #[test]
