@@ -43,6 +43,11 @@ pub struct BvhOptions {
     pub max_leaf_size: usize,
     /// Cost of a traversal step relative to one primitive test (SAH constant), default 1.
     pub traversal_cost: f32,
+    /// Primitives tested together in a leaf, 1 to 8: the SAH counts a leaf's cost in
+    /// blocks of this many (`ceil(n / leaf_block)` tests), as Embree does for its packets of
+    /// four triangles. Default 1; [`crate::WideBvh`], whose leaves are packets of four, builds
+    /// with 4.
+    pub leaf_block: usize,
 }
 
 impl Default for BvhOptions {
@@ -51,6 +56,7 @@ impl Default for BvhOptions {
             bins: 16,
             max_leaf_size: 4,
             traversal_cost: 1.0,
+            leaf_block: 1,
         }
     }
 }
@@ -69,6 +75,13 @@ impl BvhOptions {
                 option: "max_leaf_size",
                 value: self.max_leaf_size.to_string(),
                 expected: "1 to 64",
+            });
+        }
+        if !(1..=8).contains(&self.leaf_block) {
+            return Err(AccelError::InvalidOption {
+                option: "leaf_block",
+                value: self.leaf_block.to_string(),
+                expected: "1 to 8",
             });
         }
         if !(self.traversal_cost.is_finite() && self.traversal_cost >= 0.0) {
@@ -321,12 +334,13 @@ impl Builder {
         let mut parts = None;
         if let Some(split) = split {
             let area = bounds.half_area();
+            let leaf_cost = self.blocks(n as u32);
             let split_cost = if area > 0.0 {
                 self.opts.traversal_cost + split.cost / area
             } else {
-                self.opts.traversal_cost + n as f32
+                self.opts.traversal_cost + leaf_cost
             };
-            if n <= self.opts.max_leaf_size && split_cost >= n as f32 {
+            if n <= self.opts.max_leaf_size && split_cost >= leaf_cost {
                 return Self::leaf(start, n, bounds);
             }
             parts = partition_by_bin(prims, &cbounds, split);
@@ -356,9 +370,16 @@ impl Builder {
         }
     }
 
+    /// The SAH cost of testing `n` primitives: the number of blocks they fill.
+    #[inline]
+    fn blocks(&self, n: u32) -> f32 {
+        n.div_ceil(self.opts.leaf_block as u32) as f32
+    }
+
     /// The cheapest binned SAH split over all three axes (one pass bins all of them), or
     /// `None` when the centroids cannot be separated.
     #[inline(never)]
+
     fn find_split(&self, prims: &[BuildPrim], cbounds: &Box4) -> Option<Split> {
         // Fewer bins for small nodes: with a handful of primitives the sweeps, not the
         // binning, would dominate, and a bin per two primitives separates them as well.
@@ -432,7 +453,8 @@ impl Builder {
                     if cnt == 0 || right_count[b] == 0 {
                         continue;
                     }
-                    let cost = acc.half_area() * cnt as f32 + right_area[b] * right_count[b] as f32;
+                    let cost = acc.half_area() * self.blocks(cnt)
+                        + right_area[b] * self.blocks(right_count[b]);
                     if best.is_none_or(|s| cost < s.cost) {
                         best = Some(Split {
                             axis,

@@ -101,19 +101,31 @@ pub struct PreparedRay {
 impl PreparedRay {
     /// Prepares `ray`, or `None` if it is not [valid](Ray::is_valid).
     #[must_use]
+    #[inline]
     pub fn new(ray: Ray) -> Option<Self> {
         if !ray.is_valid() {
             return None;
         }
-        let d = ray.dir;
-        let inv_dir = Vector3::new(1.0 / d.x, 1.0 / d.y, 1.0 / d.z);
-        let kz = d.abs().max_dimension();
-        let kx = (kz + 1) % 3;
-        let ky = (kx + 1) % 3;
+        // On arrays, so that picking components by the per-ray axes is indexing, not
+        // branching.
+        let d = [ray.dir.x, ray.dir.y, ray.dir.z];
+        let inv = [1.0 / d[0], 1.0 / d[1], 1.0 / d[2]];
+        let inv_dir = Vector3::new(inv[0], inv[1], inv[2]);
+        let [ax, ay, az] = d.map(f32::abs);
+        // The largest component (the first on a tie), as `Vector3::max_dimension`.
+        let kz = if ax >= ay && ax >= az {
+            0
+        } else if ay >= az {
+            1
+        } else {
+            2
+        };
+        let kx = [1, 2, 0][kz];
+        let ky = [2, 0, 1][kz];
         // From the reciprocal already computed: one division per ray, not four more. Any
         // consistent per-ray shear keeps the test watertight (edges shared by triangles see
         // the same transformed vertices).
-        let inv_z = inv_dir[kz];
+        let inv_z = inv[kz];
         let shear = [-d[kx] * inv_z, -d[ky] * inv_z, inv_z];
         Some(Self {
             ray,

@@ -182,7 +182,17 @@ impl<P: Primitives, const W: usize> WideBvh<P, W> {
     /// # Errors
     /// Only for more than `u32::MAX` primitives.
     pub fn build(prims: P) -> Result<Self, AccelError> {
-        Self::build_with(prims, &BvhOptions::default())
+        Self::build_with(prims, &Self::default_options())
+    }
+
+    /// The options [`Self::build`] uses: the binary BVH's defaults, with the SAH counting a
+    /// leaf's cost in packets of four (`leaf_block = 4`), since that is how it is tested.
+    #[must_use]
+    pub fn default_options() -> BvhOptions {
+        BvhOptions {
+            leaf_block: 4,
+            ..BvhOptions::default()
+        }
     }
 
     /// Builds the binary tree with `opts`, then collapses it.
@@ -287,7 +297,7 @@ impl<P: Primitives, const W: usize> WideBvh<P, W> {
     /// # Safety
     /// The CPU must support AVX2.
     #[cfg(target_arch = "x86_64")]
-    #[target_feature(enable = "avx2")]
+    #[target_feature(enable = "avx2,popcnt,bmi1")]
     unsafe fn traverse_avx(&self, query: &RayQuery, any: bool) -> Option<Hit> {
         self.traverse_with::<true>(query, any)
     }

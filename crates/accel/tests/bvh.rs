@@ -120,6 +120,12 @@ fn check_against_brute(positions: &[Point3], indices: &[[u32; 3]], qs: &[RayQuer
             max_leaf_size: 16,
             ..BvhOptions::default()
         },
+        // The SAH in packets of four, and leaves of several packets.
+        BvhOptions {
+            leaf_block: 4,
+            max_leaf_size: 12,
+            ..BvhOptions::default()
+        },
     ] {
         let binary = Bvh::build_with(tris, &opts).unwrap();
         let wide4: WideBvh<_, 4> = WideBvh::build_with(tris, &opts).unwrap();
@@ -346,8 +352,17 @@ fn invalid_options_are_rejected() {
             traversal_cost: f32::NAN,
             ..BvhOptions::default()
         },
+        BvhOptions {
+            leaf_block: 0,
+            ..BvhOptions::default()
+        },
+        BvhOptions {
+            leaf_block: 9,
+            ..BvhOptions::default()
+        },
     ] {
         assert!(Bvh::build_with(tris, &opts).is_err());
+        assert!(WideBvh::<_, 8>::build_with(tris, &opts).is_err());
     }
     assert!(Triangles::new(&[Point3::ORIGIN], &[[0, 0, 1]]).is_err());
 }
