@@ -379,7 +379,6 @@ impl Builder {
     /// The cheapest binned SAH split over all three axes (one pass bins all of them), or
     /// `None` when the centroids cannot be separated.
     #[inline(never)]
-
     fn find_split(&self, prims: &[BuildPrim], cbounds: &Box4) -> Option<Split> {
         // Fewer bins for small nodes: with a handful of primitives the sweeps, not the
         // binning, would dominate, and a bin per two primitives separates them as well.
