@@ -8,6 +8,7 @@
 use libfuzzer_sys::arbitrary::{Result, Unstructured};
 use libfuzzer_sys::fuzz_target;
 use luxel_accel::closest::closest_point_on_triangle;
+use luxel_accel::intersect::ray_box::box_overlaps_interval;
 use luxel_accel::{Accel, AccelKind, AnyAccel, Bvh, PreparedRay, Primitives, Ray, RayQuery, Triangles};
 use luxel_math::{Point3, Vector3};
 
@@ -53,11 +54,24 @@ fn run(u: &mut Unstructured<'_>) -> Result<()> {
         .collect::<Result<_>>()?;
     let brute = AnyAccel::build(AccelKind::Brute, tris).unwrap();
     let truth: Vec<_> = queries.iter().map(|q| brute.closest_hit(q)).collect();
+    // A brute-force hit on a triangle whose box the ray segment provably misses (the
+    // conservative slab test of traversal says so) is the triangle test's rounding of t into
+    // [t_min, t_max] (found by fuzzing: an origin 1.7e-16 off a plane, t_max = 1.1e-41, a
+    // computed t of 0). Accelerators cull that box, as the exact geometry says; either
+    // answer is right.
+    let undetermined = |q: &RayQuery, h: &Option<luxel_accel::Hit>| {
+        h.is_some_and(|h| {
+            PreparedRay::new(q.ray).is_some_and(|r| {
+                !box_overlaps_interval(tris.bounds(h.prim as usize), &r, q.t_min, q.t_max)
+            })
+        })
+    };
     for kind in AccelKind::ALL {
         let accel = AnyAccel::build(kind, tris).unwrap();
         for (q, want) in queries.iter().zip(&truth) {
             let got = accel.closest_hit(q);
             match (want, got) {
+                (Some(_), None) if undetermined(q, want) => {}
                 (None, None) => {}
                 (Some(w), Some(g)) => {
                     let tol = 1e-5 * w.t.abs().max(f32::MIN_POSITIVE);
@@ -74,7 +88,9 @@ fn run(u: &mut Unstructured<'_>) -> Result<()> {
                 ),
             }
             let any = accel.any_hit(q);
-            assert_eq!(any.is_some(), want.is_some(), "{kind}: any-hit {q:?}");
+            if !(any.is_none() && undetermined(q, want)) {
+                assert_eq!(any.is_some(), want.is_some(), "{kind}: any-hit {q:?}");
+            }
             if let Some(a) = any {
                 assert!(a.t >= q.t_min && a.t <= q.t_max);
             }

@@ -82,7 +82,8 @@ for mesh in "${meshes[@]}"; do
         atol="$("$py" -c "import sys; sys.path.insert(0, '$accel'); import meshio, numpy as np; v = meshio.load_obj('$mesh')[0]; print(1e-6 * float(np.linalg.norm(v.max(0) - v.min(0))))")"
         line="$(basename "$mesh")\t$kind\t$dir/luxel.json\t$dir/peers.json"
         for peer in embreex open3d; do
-            if "$py" "$accel/compare.py" "$dir/luxel.npz" "$dir/$peer.npz" --atol "$atol" > "$dir/compare-$peer.txt"; then
+            if "$py" "$accel/compare.py" "$dir/luxel.npz" "$dir/$peer.npz" --atol "$atol" \
+                --rays "$dir/rays.npy" --mesh "$mesh" > "$dir/compare-$peer.txt"; then
                 verdict=AGREE
             else
                 verdict=DISAGREE

@@ -23,7 +23,7 @@ use crate::error::AccelError;
 use crate::hit::Hit;
 use crate::primitives::Primitives;
 use crate::query::{prepare, timed, Accel, BuildStats};
-use crate::ray::RayQuery;
+use crate::ray::{PreparedRay, RayQuery};
 use crate::slab::SlabRay;
 use crate::stack::Stack;
 
@@ -269,6 +269,39 @@ impl<P: Primitives, const W: usize> WideBvh<P, W> {
         &self.prims
     }
 
+    /// Tests the `count` primitives of a leaf from packet `first` on, shrinking `t_max` and
+    /// updating `best`; true when an any-hit query is done.
+    #[inline(always)]
+    #[allow(clippy::too_many_arguments)]
+    fn test_leaf(
+        &self,
+        first: u32,
+        count: u32,
+        ray: &PreparedRay,
+        t_min: f32,
+        t_max: &mut f32,
+        any: bool,
+        best: &mut Option<Hit>,
+    ) -> bool {
+        let mut remaining = count as usize;
+        let mut p = first as usize;
+        while remaining > 0 {
+            let n = remaining.min(4);
+            if let Some((lane, h)) =
+                self.prims
+                    .intersect_packet(&self.packets[p], n, ray, t_min, t_max, any)
+            {
+                *best = Some(h.on(self.packet_ids[p][lane]));
+                if any {
+                    return true;
+                }
+            }
+            remaining -= n;
+            p += 1;
+        }
+        false
+    }
+
     /// Whether queries use the AVX node test (8-wide nodes on a CPU with AVX2).
     #[must_use]
     pub fn uses_avx(&self) -> bool {
@@ -310,28 +343,12 @@ impl<P: Primitives, const W: usize> WideBvh<P, W> {
         let mut best: Option<Hit> = None;
 
         // Test the primitives of a leaf, shrinking t_max; true when an any-hit query is done.
-        let mut test_leaf = |first: u32, count: u32, t_max: &mut f32| -> bool {
-            let mut remaining = count as usize;
-            let mut p = first as usize;
-            while remaining > 0 {
-                let n = remaining.min(4);
-                if let Some((lane, h)) =
-                    self.prims
-                        .intersect_packet(&self.packets[p], n, &ray, t_min, t_max, any)
-                {
-                    best = Some(h.on(self.packet_ids[p][lane]));
-                    if any {
-                        return true;
-                    }
-                }
-                remaining -= n;
-                p += 1;
-            }
-            false
+        let test_leaf = |first: u32, count: u32, t_max: &mut f32, best: &mut Option<Hit>| {
+            self.test_leaf(first, count, &ray, t_min, t_max, any, best)
         };
 
         if let Some((first, count)) = self.root_leaf {
-            test_leaf(first, count, &mut t_max);
+            test_leaf(first, count, &mut t_max, &mut best);
             return best;
         }
         if self.nodes.is_empty() {
@@ -359,7 +376,13 @@ impl<P: Primitives, const W: usize> WideBvh<P, W> {
             while leaves != 0 {
                 let l = leaves.trailing_zeros() as usize;
                 leaves &= leaves - 1;
-                if tn[l] <= t_max && test_leaf(node.child[l], u32::from(node.count[l]), &mut t_max)
+                if tn[l] <= t_max
+                    && test_leaf(
+                        node.child[l],
+                        u32::from(node.count[l]),
+                        &mut t_max,
+                        &mut best,
+                    )
                 {
                     return best;
                 }

@@ -309,7 +309,7 @@ pub(crate) enum Packet4 {
 /// (a tie passes the inclusive test and replaces the earlier lane), and, with `any`, stops
 /// at the first hit.
 #[cfg(target_arch = "x86_64")]
-#[inline]
+#[inline(always)]
 #[must_use]
 pub(crate) fn intersect_triangles4(
     ray: &PreparedRay,
