@@ -101,7 +101,7 @@ pub struct PreparedRay {
 impl PreparedRay {
     /// Prepares `ray`, or `None` if it is not [valid](Ray::is_valid).
     #[must_use]
-    #[inline]
+    #[inline(always)]
     pub fn new(ray: Ray) -> Option<Self> {
         if !ray.is_valid() {
             return None;

@@ -160,15 +160,15 @@ fn prefetch_children<const W: usize>(nodes: &[Node<W>], node: &Node<W>, mut mask
     while mask != 0 {
         let l = mask.trailing_zeros() as usize;
         mask &= mask - 1;
-        if let Some(child) = nodes.get(node.child[l] as usize) {
-            let p = std::ptr::from_ref(child).cast::<i8>();
-            // SAFETY: SSE is x86-64 baseline; a prefetch never faults, and every `p + 64 i`
-            // lies inside the node (a multiple of 64 bytes by its alignment).
-            unsafe {
-                use std::arch::x86_64::{_mm_prefetch, _MM_HINT_T0};
-                for line in 0..size_of::<Node<W>>() / 64 {
-                    _mm_prefetch::<_MM_HINT_T0>(p.add(64 * line));
-                }
+        // No bounds check: a prefetch of any address is harmless (child indices are in
+        // range anyway), and `wrapping_add` computes the address without dereferencing.
+        let p = nodes.as_ptr().wrapping_add(node.child[l] as usize).cast::<i8>();
+        // SAFETY: SSE is x86-64 baseline, and a prefetch never faults or reads into the
+        // program: it only hints the cache.
+        unsafe {
+            use std::arch::x86_64::{_mm_prefetch, _MM_HINT_T0};
+            for line in 0..size_of::<Node<W>>() / 64 {
+                _mm_prefetch::<_MM_HINT_T0>(p.wrapping_add(64 * line));
             }
         }
     }
