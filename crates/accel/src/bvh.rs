@@ -301,6 +301,38 @@ fn bin_index(c: f32, lo: f32, scale: f32, nb: usize) -> usize {
     b.min(nb - 1)
 }
 
+/// [`bin_index`] on the three axes at once (lane 3 ignored): SSE on x86-64, the same
+/// values as the scalar form, since clamping to `[0, nb - 1]` before truncating gives what
+/// truncating (negative and NaN to 0) then clamping gives.
+#[inline(always)]
+fn bin_indices(c: [f32; 4], lo: [f32; 4], scale: [f32; 4], nb: usize) -> [usize; 3] {
+    #[cfg(target_arch = "x86_64")]
+    {
+        use std::arch::x86_64::*;
+        let mut out = [0i32; 4];
+        // SAFETY: SSE and SSE2 are x86-64 baseline; the loads read four initialized `f32`s
+        // of a `[f32; 4]` and the store writes four `i32`s into `out`, unaligned.
+        unsafe {
+            let v = _mm_mul_ps(
+                _mm_sub_ps(_mm_loadu_ps(c.as_ptr()), _mm_loadu_ps(lo.as_ptr())),
+                _mm_loadu_ps(scale.as_ptr()),
+            );
+            // maxps returns the second operand (0) for a NaN lane.
+            let v = _mm_min_ps(
+                _mm_max_ps(v, _mm_setzero_ps()),
+                _mm_set1_ps((nb - 1) as f32),
+            );
+            _mm_storeu_si128(out.as_mut_ptr().cast(), _mm_cvttps_epi32(v));
+        }
+        // In 0..nb by the clamp (nb <= MAX_BINS, exact in f32).
+        [out[0] as usize, out[1] as usize, out[2] as usize]
+    }
+    #[cfg(not(target_arch = "x86_64"))]
+    {
+        [0, 1, 2].map(|a| bin_index(c[a], lo[a], scale[a], nb))
+    }
+}
+
 impl Builder {
     fn leaf(start: usize, count: usize, bounds: Box4) -> BuildNode {
         BuildNode::Leaf {
@@ -403,12 +435,13 @@ impl Builder {
                     axis[..nb].fill(EMPTY_BIN);
                 }
             }
+            let scale4 = [scale[0], scale[1], scale[2], 0.0];
             let mut add = |set: usize, p: &BuildPrim| {
                 let c = p.centroid2();
                 let pb = p.bounds();
+                let idx = bin_indices(c, lo, scale4, nb);
                 for axis in 0..3 {
-                    let b = bin_index(c[axis], lo[axis], scale[axis], nb);
-                    let bin = &mut bins2[set][axis][b];
+                    let bin = &mut bins2[set][axis][idx[axis]];
                     bin.b = bin.b.union(pb);
                     bin.count += 1;
                 }

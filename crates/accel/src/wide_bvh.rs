@@ -18,6 +18,8 @@
 //! the closest hit is skipped. The hit children's nodes are prefetched while the leaves are
 //! tested.
 
+use rayon::prelude::*;
+
 use crate::bvh::{build_tree, gather_leaves, half_area, BuildNode, BvhOptions, STACK_SIZE};
 use crate::error::AccelError;
 use crate::hit::Hit;
@@ -114,22 +116,29 @@ fn collapse<const W: usize>(
     let BuildNode::Interior { children, .. } = node else {
         unreachable!("collapse starts at interior nodes");
     };
-    let mut kids: Vec<&BuildNode> = vec![&children[0], &children[1]];
-    while kids.len() < W {
+    // A fixed array, not a vector: no allocation per node (the slots past `len` are
+    // placeholders).
+    let mut slots: [&BuildNode; MAX_WIDTH] = [node; MAX_WIDTH];
+    slots[0] = &children[0];
+    slots[1] = &children[1];
+    let mut len = 2;
+    while len < W {
         // Open the interior child with the largest surface area.
-        let pick = kids
+        let pick = slots[..len]
             .iter()
             .enumerate()
             .filter(|(_, k)| matches!(k, BuildNode::Interior { .. }))
             .max_by(|a, b| half_area(a.1.bounds()).total_cmp(&half_area(b.1.bounds())))
             .map(|(i, _)| i);
         let Some(i) = pick else { break };
-        let BuildNode::Interior { children, .. } = kids[i] else {
+        let BuildNode::Interior { children, .. } = slots[i] else {
             unreachable!()
         };
-        kids[i] = &children[0];
-        kids.push(&children[1]);
+        slots[i] = &children[0];
+        slots[len] = &children[1];
+        len += 1;
     }
+    let kids = &slots[..len];
     let index = nodes.len();
     nodes.push(Node::EMPTY);
     stats.max_depth = stats.max_depth.max(depth);
@@ -162,7 +171,10 @@ fn prefetch_children<const W: usize>(nodes: &[Node<W>], node: &Node<W>, mut mask
         mask &= mask - 1;
         // No bounds check: a prefetch of any address is harmless (child indices are in
         // range anyway), and `wrapping_add` computes the address without dereferencing.
-        let p = nodes.as_ptr().wrapping_add(node.child[l] as usize).cast::<i8>();
+        let p = nodes
+            .as_ptr()
+            .wrapping_add(node.child[l] as usize)
+            .cast::<i8>();
         // SAFETY: SSE is x86-64 baseline, and a prefetch never faults or reads into the
         // program: it only hints the cache.
         unsafe {
@@ -223,29 +235,52 @@ impl<P: Primitives, const W: usize> WideBvh<P, W> {
                 }
             }
             stats.nodes = nodes.len() + stats.leaves;
-            // Pack each leaf's primitives, four to a packet, and point the leaf at them.
-            let mut packets = Vec::new();
-            let mut packet_ids = Vec::new();
-            let mut pack_range = |start: usize, count: usize| -> u32 {
-                let first = packets.len() as u32;
-                for chunk in (start..start + count).step_by(4) {
-                    let end = (chunk + 4).min(start + count);
-                    packets.push(prims.pack(&leaves[chunk..end]));
-                    let mut ids = [u32::MAX; 4];
-                    ids[..end - chunk].copy_from_slice(&refs[chunk..end]);
-                    packet_ids.push(ids);
-                }
-                first
-            };
+            // Pack each leaf's primitives, four to a packet, and point the leaf at them: the
+            // leaves' first packets by a prefix sum, then the packets themselves in parallel.
+            let mut leaf_list: Vec<(u32, u32)> = Vec::with_capacity(stats.leaves);
             for node in &mut nodes {
                 for lane in 0..W {
-                    if node.count[lane] > 0 {
-                        node.child[lane] =
-                            pack_range(node.child[lane] as usize, node.count[lane] as usize);
+                    let count = u32::from(node.count[lane]);
+                    if count > 0 {
+                        leaf_list.push((node.child[lane], count));
                     }
                 }
             }
-            let root_leaf = root_leaf.map(|(s, c)| (pack_range(s as usize, c as usize), c));
+            if let Some(leaf) = root_leaf {
+                leaf_list.push(leaf);
+            }
+            let mut first = 0u32;
+            let firsts: Vec<u32> = leaf_list
+                .iter()
+                .map(|&(_, count)| {
+                    let f = first;
+                    first += count.div_ceil(4);
+                    f
+                })
+                .collect();
+            let mut next = firsts.iter();
+            for node in &mut nodes {
+                for lane in 0..W {
+                    if node.count[lane] > 0 {
+                        node.child[lane] = *next.next().expect("one first packet per leaf");
+                    }
+                }
+            }
+            let root_leaf = root_leaf.map(|(_, count)| (firsts[firsts.len() - 1], count));
+            let (prims, leaves, refs) = (&prims, &leaves, &refs);
+            let (packets, packet_ids): (Vec<P::Packet>, Vec<[u32; 4]>) = leaf_list
+                .par_iter()
+                .with_min_len(1024)
+                .flat_map_iter(|&(start, count)| {
+                    let (start, end) = (start as usize, (start + count) as usize);
+                    (start..end).step_by(4).map(move |chunk| {
+                        let stop = (chunk + 4).min(end);
+                        let mut ids = [u32::MAX; 4];
+                        ids[..stop - chunk].copy_from_slice(&refs[chunk..stop]);
+                        (prims.pack(&leaves[chunk..stop]), ids)
+                    })
+                })
+                .unzip();
             Ok((nodes, root_leaf, packets, packet_ids, stats))
         });
         let (nodes, root_leaf, packets, packet_ids, mut stats) = built?;
