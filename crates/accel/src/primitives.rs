@@ -26,7 +26,7 @@ pub trait Primitives: Sync {
     type Leaf: Copy + Send + Sync + std::fmt::Debug;
 
     /// One to four primitives' leaf data packed to be tested together (for triangles: four
-    /// lanes of structure-of-arrays, for SIMD); the 4-wide BVH stores its leaves as packets.
+    /// lanes of structure-of-arrays, for SIMD); the wide BVH stores its leaves as packets.
     type Packet: Copy + Send + Sync + std::fmt::Debug;
 
     /// The number of primitives (at most `u32::MAX`).

@@ -78,6 +78,20 @@ impl<const W: usize> Node<W> {
 
 /// A `W`-wide BVH (8 by default, or 4) over primitives `P`, collapsed from the binned-SAH
 /// binary tree.
+///
+/// ```
+/// use luxel_accel::{Accel, Ray, RayQuery, Triangles, WideBvh};
+/// use luxel_math::{Point3, Vector3};
+///
+/// let positions = [Point3::new(0.0, 0.0, 0.0), Point3::new(1.0, 0.0, 0.0), Point3::new(0.0, 1.0, 0.0)];
+/// let indices = [[0, 1, 2]];
+/// let tris = Triangles::new(&positions, &indices)?;
+/// let bvh: WideBvh<_> = WideBvh::build(tris)?; // 8-wide; `WideBvh<_, 4>` for 4
+/// let ray = Ray::new(Point3::new(0.25, 0.25, 1.0), Vector3::new(0.0, 0.0, -1.0));
+/// let hit = bvh.closest_hit(&RayQuery::new(ray)).expect("a hit");
+/// assert_eq!((hit.prim, hit.t), (0, 1.0));
+/// # Ok::<(), luxel_accel::AccelError>(())
+/// ```
 #[derive(Debug)]
 pub struct WideBvh<P: Primitives, const W: usize = 8> {
     prims: P,
