@@ -66,16 +66,38 @@ fn run(u: &mut Unstructured<'_>) -> Result<()> {
             })
         })
     };
+    // A brute-force hit whose point o + t d lies outside its own triangle's box (the
+    // conservative slab test over [t, t]) is no intersection at all: the exact one lies in
+    // the triangle. It is the test's rounding on an ill-conditioned sliver (found by fuzzing:
+    // a triangle 5e6 long and 2 wide, a ray from 1e6 away, hits 1e4 outside the box). Such a
+    // reference says nothing; the accelerator's answer is only checked to be in range.
+    let off_triangle = |q: &RayQuery, h: &Option<luxel_accel::Hit>| {
+        h.is_some_and(|h| {
+            PreparedRay::new(q.ray).is_some_and(|r| {
+                !box_overlaps_interval(tris.bounds(h.prim as usize), &r, h.t, h.t)
+            })
+        })
+    };
     for kind in AccelKind::ALL {
         let accel = AnyAccel::build(kind, tris).unwrap();
         for (q, want) in queries.iter().zip(&truth) {
             let got = accel.closest_hit(q);
+            if off_triangle(q, want) {
+                for h in [got, accel.any_hit(q)].into_iter().flatten() {
+                    assert!(h.t >= q.t_min && h.t <= q.t_max, "{kind}: {q:?}: {h:?} out of range");
+                }
+                continue;
+            }
             match (want, got) {
                 (Some(_), None) if undetermined(q, want) => {}
                 (None, None) => {}
                 (Some(w), Some(g)) => {
                     let tol = 1e-5 * w.t.abs().max(f32::MIN_POSITIVE);
-                    assert!((w.t - g.t).abs() <= tol, "{kind}: {q:?}: {w:?} vs {g:?}");
+                    assert!(
+                        (w.t - g.t).abs() <= tol,
+                        "{kind}: {q:?}: {w:?} vs {g:?}; triangles {:?}",
+                        (0..tris.len()).map(|t| tris.vertices(t)).collect::<Vec<_>>()
+                    );
                     if w.prim != g.prim {
                         let r = PreparedRay::new(q.ray).unwrap();
                         let t = tris.intersect(g.prim as usize, &r, q.t_min, q.t_max).map(|h| h.t);
