@@ -252,6 +252,10 @@ impl BuildPrim {
 /// Largest supported bin count.
 const MAX_BINS: usize = 32;
 
+/// Nodes of at least this many primitives bin into two sets of bins (even and odd
+/// primitives), merged before the sweep.
+const SPLIT_BINS_MIN: usize = 64;
+
 #[derive(Clone, Copy)]
 struct Bin {
     b: Box4,
@@ -429,8 +433,11 @@ impl Builder {
         // Two sets of bins, for even and odd primitives: neighbouring primitives often land
         // in the same bin, and one set would chain every update through memory. They live in
         // a per-thread scratch array, so that only the `nb` bins in use are cleared per node.
+        // The second set pays only for larger nodes: for a few dozen primitives its clearing
+        // and merging cost more than the chains it breaks.
+        let sets = if prims.len() >= SPLIT_BINS_MIN { 2 } else { 1 };
         SCRATCH_BINS.with_borrow_mut(|bins2| {
-            for set in bins2.iter_mut() {
+            for set in bins2[..sets].iter_mut() {
                 for axis in set.iter_mut() {
                     axis[..nb].fill(EMPTY_BIN);
                 }
@@ -446,13 +453,19 @@ impl Builder {
                     bin.count += 1;
                 }
             };
-            let mut pairs = prims.chunks_exact(2);
-            for pair in &mut pairs {
-                add(0, &pair[0]);
-                add(1, &pair[1]);
-            }
-            for p in pairs.remainder() {
-                add(0, p);
+            if sets == 2 {
+                let mut pairs = prims.chunks_exact(2);
+                for pair in &mut pairs {
+                    add(0, &pair[0]);
+                    add(1, &pair[1]);
+                }
+                for p in pairs.remainder() {
+                    add(0, p);
+                }
+            } else {
+                for p in prims {
+                    add(0, p);
+                }
             }
             let [even, odd] = bins2;
             let mut best: Option<Split> = None;
@@ -463,9 +476,11 @@ impl Builder {
                     continue;
                 }
                 let bins = &mut even[axis];
-                for (e, o) in bins[..nb].iter_mut().zip(&odd[axis][..nb]) {
-                    e.b = e.b.union(o.b);
-                    e.count += o.count;
+                if sets == 2 {
+                    for (e, o) in bins[..nb].iter_mut().zip(&odd[axis][..nb]) {
+                        e.b = e.b.union(o.b);
+                        e.count += o.count;
+                    }
                 }
                 // Sweep from the right: area and count of bins b.. for each b.
                 let mut acc = Box4::EMPTY;
