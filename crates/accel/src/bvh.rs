@@ -437,7 +437,7 @@ impl Builder {
         // and merging cost more than the chains it breaks.
         let sets = if prims.len() >= SPLIT_BINS_MIN { 2 } else { 1 };
         SCRATCH_BINS.with_borrow_mut(|bins2| {
-            for set in bins2[..sets].iter_mut() {
+            for set in &mut bins2[..sets] {
                 for axis in set.iter_mut() {
                     axis[..nb].fill(EMPTY_BIN);
                 }
