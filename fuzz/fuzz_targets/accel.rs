@@ -59,25 +59,20 @@ fn run(u: &mut Unstructured<'_>) -> Result<()> {
     // [t_min, t_max] (found by fuzzing: an origin 1.7e-16 off a plane, t_max = 1.1e-41, a
     // computed t of 0). Accelerators cull that box, as the exact geometry says; either
     // answer is right.
+    let box_misses = |q: &RayQuery, h: &luxel_accel::Hit, t0: f32, t1: f32| {
+        PreparedRay::new(q.ray)
+            .is_some_and(|r| !box_overlaps_interval(tris.bounds(h.prim as usize), &r, t0, t1))
+    };
     let undetermined = |q: &RayQuery, h: &Option<luxel_accel::Hit>| {
-        h.is_some_and(|h| {
-            PreparedRay::new(q.ray).is_some_and(|r| {
-                !box_overlaps_interval(tris.bounds(h.prim as usize), &r, q.t_min, q.t_max)
-            })
-        })
+        h.is_some_and(|h| box_misses(q, &h, q.t_min, q.t_max))
     };
     // A brute-force hit whose point o + t d lies outside its own triangle's box (the
     // conservative slab test over [t, t]) is no intersection at all: the exact one lies in
     // the triangle. It is the test's rounding on an ill-conditioned sliver (found by fuzzing:
     // a triangle 5e6 long and 2 wide, a ray from 1e6 away, hits 1e4 outside the box). Such a
     // reference says nothing; the accelerator's answer is only checked to be in range.
-    let off_triangle = |q: &RayQuery, h: &Option<luxel_accel::Hit>| {
-        h.is_some_and(|h| {
-            PreparedRay::new(q.ray).is_some_and(|r| {
-                !box_overlaps_interval(tris.bounds(h.prim as usize), &r, h.t, h.t)
-            })
-        })
-    };
+    let off_triangle =
+        |q: &RayQuery, h: &Option<luxel_accel::Hit>| h.is_some_and(|h| box_misses(q, &h, h.t, h.t));
     for kind in AccelKind::ALL {
         let accel = AnyAccel::build(kind, tris).unwrap();
         for (q, want) in queries.iter().zip(&truth) {

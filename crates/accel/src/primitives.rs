@@ -6,7 +6,7 @@
 
 use crate::error::AccelError;
 use crate::hit::{PrimHit, SurfaceHit};
-use crate::intersect::ray_triangle::coverage_candidates;
+use crate::intersect::ray_triangle::{coverage_candidates, pack_soa};
 use crate::intersect::ray_triangle::{
     intersect_triangle, intersect_triangle_moller_trumbore, triangle_surface,
 };
@@ -241,15 +241,9 @@ impl Primitives for Triangles<'_> {
     }
 
     fn pack(&self, leaves: &[[Point3; 3]]) -> TrianglePacket {
-        let mut v = [[[0.0; 4]; 3]; 3];
-        for (lane, tri) in leaves.iter().take(4).enumerate() {
-            for (k, p) in tri.iter().enumerate() {
-                v[k][0][lane] = p.x;
-                v[k][1][lane] = p.y;
-                v[k][2][lane] = p.z;
-            }
+        TrianglePacket {
+            v: pack_soa(leaves),
         }
-        TrianglePacket { v }
     }
 
     #[inline(always)]

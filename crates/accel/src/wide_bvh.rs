@@ -249,38 +249,24 @@ impl<P: Primitives, const W: usize> WideBvh<P, W> {
                 }
             }
             stats.nodes = nodes.len() + stats.leaves;
-            // Pack each leaf's primitives, four to a packet, and point the leaf at them: the
-            // leaves' first packets by a prefix sum, then the packets themselves in parallel.
+            // Pack each leaf's primitives, four to a packet, and point the leaf at them: each
+            // leaf's first packet by a running sum, then the packets themselves in parallel.
             let mut leaf_list: Vec<(u32, u32)> = Vec::with_capacity(stats.leaves);
+            let mut first = 0u32;
             for node in &mut nodes {
                 for lane in 0..W {
                     let count = u32::from(node.count[lane]);
                     if count > 0 {
                         leaf_list.push((node.child[lane], count));
+                        node.child[lane] = first;
+                        first += count.div_ceil(4);
                     }
                 }
             }
-            if let Some(leaf) = root_leaf {
-                leaf_list.push(leaf);
-            }
-            let mut first = 0u32;
-            let firsts: Vec<u32> = leaf_list
-                .iter()
-                .map(|&(_, count)| {
-                    let f = first;
-                    first += count.div_ceil(4);
-                    f
-                })
-                .collect();
-            let mut next = firsts.iter();
-            for node in &mut nodes {
-                for lane in 0..W {
-                    if node.count[lane] > 0 {
-                        node.child[lane] = *next.next().expect("one first packet per leaf");
-                    }
-                }
-            }
-            let root_leaf = root_leaf.map(|(_, count)| (firsts[firsts.len() - 1], count));
+            let root_leaf = root_leaf.map(|(start, count)| {
+                leaf_list.push((start, count));
+                (first, count)
+            });
             let (prims, leaves, refs) = (&prims, &leaves, &refs);
             let (packets, packet_ids): (Vec<P::Packet>, Vec<[u32; 4]>) = leaf_list
                 .par_iter()

@@ -287,6 +287,21 @@ pub(crate) fn coverage_candidates(ray: &PreparedRay, v: &[[[f32; 4]; 3]; 3]) -> 
     }
 }
 
+/// Up to four triangles as structure-of-arrays, `v[vertex][axis][lane]` (unused lanes 0):
+/// the layout of [`coverage_candidates`] and [`intersect_triangles4`].
+#[must_use]
+pub(crate) fn pack_soa(tris: &[[Point3; 3]]) -> [[[f32; 4]; 3]; 3] {
+    let mut v = [[[0.0; 4]; 3]; 3];
+    for (lane, tri) in tris.iter().take(4).enumerate() {
+        for (k, p) in tri.iter().enumerate() {
+            v[k][0][lane] = p.x;
+            v[k][1][lane] = p.y;
+            v[k][2][lane] = p.z;
+        }
+    }
+    v
+}
+
 /// What [`intersect_triangles4`] found.
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub(crate) enum Packet4 {
@@ -878,14 +893,7 @@ mod tests {
             } else {
                 c
             };
-            let mut v = [[[0.0; 4]; 3]; 3];
-            for (lane, t) in tris.iter().enumerate() {
-                for (k, p) in t.iter().enumerate() {
-                    v[k][0][lane] = p.x;
-                    v[k][1][lane] = p.y;
-                    v[k][2][lane] = p.z;
-                }
-            }
+            let v = pack_soa(&tris);
             let o = Point3::new(r(6.0), r(6.0), r(6.0));
             let ray = PreparedRay::new(Ray::new(o, target - o)).unwrap();
             let mask = coverage_candidates(&ray, &v);
@@ -956,14 +964,7 @@ mod tests {
             } else {
                 c
             };
-            let mut v = [[[0.0; 4]; 3]; 3];
-            for (lane, t) in tris.iter().enumerate() {
-                for (k, p) in t.iter().enumerate() {
-                    v[k][0][lane] = p.x;
-                    v[k][1][lane] = p.y;
-                    v[k][2][lane] = p.z;
-                }
-            }
+            let v = pack_soa(&tris);
             let o = Point3::new(r(6.0), r(6.0), r(6.0));
             let ray = PreparedRay::new(Ray::new(o, target - o)).unwrap();
             let count = 1 + case % 4;
