@@ -34,7 +34,9 @@
 //! stack (the depth is at most 63), no allocation and no recursion: at an interior node the
 //! ray's `t` at the plane decides whether it visits the near child, the far one, or both
 //! (pushing the far one); an empty above child is skipped without being fetched. Popped
-//! nodes that begin after the best hit are skipped.
+//! nodes that begin after the best hit are skipped. A leaf's primitives are gathered into
+//! packets of up to four and tested together ([`Primitives::intersect_packet`]: four
+//! triangles in SIMD lanes, with exactly the hits of testing them one by one).
 //!
 //! # Statistics
 //! [`BuildStats::nodes`] counts every node, [`BuildStats::leaves`] every leaf (empty ones
@@ -338,15 +340,26 @@ impl<P: Primitives> KdTree<P> {
                         best = Some(h.on(id));
                     }
                 } else {
+                    // Packets of up to four, gathered here and tested together: the same
+                    // hits as testing them one by one (see `Primitives::intersect_packet`).
                     let start = node.data as usize;
-                    for &id in &self.prim_ids[start..start + count] {
-                        if let Some(h) = self.prims.intersect(id as usize, &ray, query.t_min, t_hit)
-                        {
+                    for ids in self.prim_ids[start..start + count].chunks(4) {
+                        let n = ids.len();
+                        let leaves: [P::Leaf; 4] =
+                            std::array::from_fn(|j| self.prims.leaf(ids[j.min(n - 1)] as usize));
+                        let packet = self.prims.pack(&leaves[..n]);
+                        if let Some((lane, h)) = self.prims.intersect_packet(
+                            &packet,
+                            n,
+                            &ray,
+                            query.t_min,
+                            &mut t_hit,
+                            ANY,
+                        ) {
+                            best = Some(h.on(ids[lane]));
                             if ANY {
-                                return Some(h.on(id));
+                                return best;
                             }
-                            t_hit = h.t;
-                            best = Some(h.on(id));
                         }
                     }
                 }

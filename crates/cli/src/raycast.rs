@@ -89,7 +89,9 @@ pub(crate) struct BenchAccelArgs {
     /// Accelerators to measure (comma-separated; default: all).
     #[arg(long, value_enum, value_delimiter = ',')]
     accel: Vec<AccelArg>,
-    /// Runs of each measurement; the median is reported.
+    /// Runs of each measurement; the median is reported. Runs go in rounds (each round
+    /// builds or casts every accelerator once), so that the accelerators' ratios hold on a
+    /// noisy machine.
     #[arg(long, default_value_t = 3, value_parser = clap::value_parser!(u32).range(1..=100))]
     repeat: u32,
     /// Seed of the ray set.
@@ -332,56 +334,81 @@ pub(crate) fn bench_accel(
         a.accel.iter().map(|&k| k.into()).collect()
     };
     let any = a.kind == RayKind::Shadow;
-    let mut rows = Vec::new();
-    for kind in kinds {
-        if !quiet {
-            let _ = writeln!(std::io::stderr(), "bench: {kind}...");
-        }
-        let mut build_ms = Vec::new();
-        let mut accel = None;
-        for _ in 0..a.repeat {
+    // Builds and casts are interleaved in rounds (each round builds or casts every
+    // accelerator once), so that a slow spell of the machine falls on all of them alike
+    // and their ratios hold even where the absolute numbers move.
+    let mut build_ms = vec![Vec::new(); kinds.len()];
+    let mut accels: Vec<Option<AnyAccel<Triangles<'_>>>> = kinds.iter().map(|_| None).collect();
+    for _ in 0..a.repeat {
+        for (i, &kind) in kinds.iter().enumerate() {
+            if !quiet {
+                let _ = writeln!(std::io::stderr(), "bench: building {kind}...");
+            }
+            // The previous build is dropped first, so that only one copy is held.
+            accels[i] = None;
             let start = Instant::now();
             let built = all.install(|| AnyAccel::build(kind, tris))?;
-            build_ms.push(start.elapsed().as_secs_f64() * 1e3);
-            accel = Some(built);
+            build_ms[i].push(start.elapsed().as_secs_f64() * 1e3);
+            accels[i] = Some(built);
         }
-        let accel = accel.expect("repeat >= 1");
-        let qs = if kind == AccelKind::Brute {
+    }
+    let accels: Vec<AnyAccel<Triangles<'_>>> = accels
+        .into_iter()
+        .map(|b| b.expect("repeat >= 1"))
+        .collect();
+    let rays_of = |kind: AccelKind| {
+        if kind == AccelKind::Brute {
             &queries[..queries.len().min(BRUTE_RAY_CAP)]
         } else {
             &queries[..]
-        };
-        // One result buffer for every run, so that runs time the queries, not the
-        // allocation and first-touch page faults of a fresh 20 MB vector.
-        let mut out = vec![None; qs.len()];
-        let mut cast = |p: &rayon::ThreadPool| -> (f64, usize) {
-            let mut times = Vec::new();
-            for _ in 0..a.repeat {
+        }
+    };
+    // One result buffer for every run, so that runs time the queries, not the allocation
+    // and first-touch page faults of a fresh 20 MB vector.
+    let mut out = vec![None; queries.len()];
+    let mut cast = |p: &rayon::ThreadPool, label: &str| -> Vec<(f64, usize)> {
+        let mut times = vec![Vec::new(); kinds.len()];
+        let mut hits = vec![0; kinds.len()];
+        for _ in 0..a.repeat {
+            for (i, (&kind, accel)) in kinds.iter().zip(&accels).enumerate() {
+                if !quiet {
+                    let _ = writeln!(std::io::stderr(), "bench: casting {kind} ({label})...");
+                }
+                let qs = rays_of(kind);
+                let out = &mut out[..qs.len()];
                 let start = Instant::now();
                 p.install(|| {
                     if any {
-                        accel.any_hits_into(qs, &mut out);
+                        accel.any_hits_into(qs, out);
                     } else {
-                        accel.closest_hits_into(qs, &mut out);
+                        accel.closest_hits_into(qs, out);
                     }
                 });
-                times.push(start.elapsed().as_secs_f64());
+                times[i].push(start.elapsed().as_secs_f64());
+                hits[i] = out.iter().filter(|h| h.is_some()).count();
             }
-            let hits = out.iter().filter(|h| h.is_some()).count();
-            (qs.len() as f64 / median(times) / 1e6, hits)
-        };
-        let (m1, hits) = cast(&one);
-        let (mall, _) = cast(&all);
+        }
+        times
+            .into_iter()
+            .zip(&kinds)
+            .zip(hits)
+            .map(|((t, &kind), h)| (rays_of(kind).len() as f64 / median(t) / 1e6, h))
+            .collect()
+    };
+    let m1 = cast(&one, "1 thread");
+    let mall = cast(&all, "all threads");
+    let mut rows = Vec::new();
+    for (i, (&kind, accel)) in kinds.iter().zip(&accels).enumerate() {
         let s = accel.stats();
         rows.push(BenchRow {
             accel: kind.name(),
-            build_ms: median(build_ms),
+            build_ms: median(build_ms[i].clone()),
             memory_bytes: s.memory_bytes,
-            mrays_1_thread: m1,
-            mrays_all_threads: mall,
+            mrays_1_thread: m1[i].0,
+            mrays_all_threads: mall[i].0,
             threads: all.current_num_threads(),
-            rays: qs.len(),
-            hits,
+            rays: rays_of(kind).len(),
+            hits: m1[i].1,
             nodes: s.nodes,
             leaves: s.leaves,
             max_depth: s.max_depth,
