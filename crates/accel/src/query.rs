@@ -133,7 +133,8 @@ pub trait Accel: Sync {
     fn closest_hits(&self, queries: &[RayQuery]) -> Vec<Option<Hit>> {
         queries
             .par_iter()
-            .with_min_len(64)
+            .with_min_len(BATCH_MIN)
+            .with_max_len(BATCH_MAX)
             .map(|q| self.closest_hit(q))
             .collect()
     }
@@ -142,7 +143,8 @@ pub trait Accel: Sync {
     fn any_hits(&self, queries: &[RayQuery]) -> Vec<Option<Hit>> {
         queries
             .par_iter()
-            .with_min_len(64)
+            .with_min_len(BATCH_MIN)
+            .with_max_len(BATCH_MAX)
             .map(|q| self.any_hit(q))
             .collect()
     }
@@ -154,7 +156,8 @@ pub trait Accel: Sync {
         queries
             .par_iter()
             .zip(out.par_iter_mut())
-            .with_min_len(64)
+            .with_min_len(BATCH_MIN)
+            .with_max_len(BATCH_MAX)
             .for_each(|(q, o)| *o = self.closest_hit(q));
     }
 
@@ -163,10 +166,21 @@ pub trait Accel: Sync {
         queries
             .par_iter()
             .zip(out.par_iter_mut())
-            .with_min_len(64)
+            .with_min_len(BATCH_MIN)
+            .with_max_len(BATCH_MAX)
             .for_each(|(q, o)| *o = self.any_hit(q));
     }
 }
+
+/// The fewest rays one parallel task of a batch query casts (below this, task overhead
+/// shows).
+const BATCH_MIN: usize = 64;
+
+/// The most rays one parallel task of a batch query casts. Rays differ widely in cost (a
+/// camera's top rows may miss everything while its middle rows hit), and rayon splits a
+/// range further only when another thread steals from it; bounding the tasks keeps the
+/// threads busy to the end, where one large unsplit task would leave the others idle.
+const BATCH_MAX: usize = 4096;
 
 /// The prepared ray of a query, or `None` where the query can have no hit.
 #[inline]
