@@ -250,37 +250,41 @@ impl<P: Primitives, const W: usize> WideBvh<P, W> {
             }
             stats.nodes = nodes.len() + stats.leaves;
             // Pack each leaf's primitives, four to a packet, and point the leaf at them: each
-            // leaf's first packet by a running sum, then the packets themselves in parallel.
-            let mut leaf_list: Vec<(u32, u32)> = Vec::with_capacity(stats.leaves);
-            let mut first = 0u32;
+            // packet's range of primitives (and each leaf's first packet) by a running sum,
+            // then the packets themselves in parallel, straight into their places.
+            let mut chunks: Vec<(u32, u32)> = Vec::with_capacity(refs.len().div_ceil(4) + 1);
+            let mut push_leaf = |start: u32, count: u32| {
+                let first = chunks.len() as u32;
+                let end = start + count;
+                let mut c = start;
+                while c < end {
+                    chunks.push((c, (end - c).min(4)));
+                    c += 4;
+                }
+                first
+            };
             for node in &mut nodes {
                 for lane in 0..W {
                     let count = u32::from(node.count[lane]);
                     if count > 0 {
-                        leaf_list.push((node.child[lane], count));
-                        node.child[lane] = first;
-                        first += count.div_ceil(4);
+                        node.child[lane] = push_leaf(node.child[lane], count);
                     }
                 }
             }
-            let root_leaf = root_leaf.map(|(start, count)| {
-                leaf_list.push((start, count));
-                (first, count)
-            });
+            let root_leaf = root_leaf.map(|(start, count)| (push_leaf(start, count), count));
             let (prims, leaves, refs) = (&prims, &leaves, &refs);
-            let (packets, packet_ids): (Vec<P::Packet>, Vec<[u32; 4]>) = leaf_list
+            let mut packets: Vec<P::Packet> = Vec::new();
+            let mut packet_ids: Vec<[u32; 4]> = Vec::new();
+            chunks
                 .par_iter()
                 .with_min_len(1024)
-                .flat_map_iter(|&(start, count)| {
-                    let (start, end) = (start as usize, (start + count) as usize);
-                    (start..end).step_by(4).map(move |chunk| {
-                        let stop = (chunk + 4).min(end);
-                        let mut ids = [u32::MAX; 4];
-                        ids[..stop - chunk].copy_from_slice(&refs[chunk..stop]);
-                        (prims.pack(&leaves[chunk..stop]), ids)
-                    })
+                .map(|&(start, len)| {
+                    let (start, stop) = (start as usize, (start + len) as usize);
+                    let mut ids = [u32::MAX; 4];
+                    ids[..stop - start].copy_from_slice(&refs[start..stop]);
+                    (prims.pack(&leaves[start..stop]), ids)
                 })
-                .unzip();
+                .unzip_into_vecs(&mut packets, &mut packet_ids);
             Ok((nodes, root_leaf, packets, packet_ids, stats))
         });
         let (nodes, root_leaf, packets, packet_ids, mut stats) = built?;
