@@ -133,23 +133,35 @@ fn collapse<const W: usize>(
     // A fixed array, not a vector: no allocation per node (the slots past `len` are
     // placeholders).
     let mut slots: [&BuildNode; MAX_WIDTH] = [node; MAX_WIDTH];
+    // Each slot's surface area if it is an interior node (a candidate to open), else -1.
+    let mut areas = [-1.0f32; MAX_WIDTH];
+    let area = |k: &BuildNode| match k {
+        BuildNode::Interior { bounds, .. } => half_area(*bounds),
+        BuildNode::Leaf { .. } => -1.0,
+    };
     slots[0] = &children[0];
     slots[1] = &children[1];
+    areas[0] = area(slots[0]);
+    areas[1] = area(slots[1]);
     let mut len = 2;
     while len < W {
-        // Open the interior child with the largest surface area.
-        let pick = slots[..len]
-            .iter()
-            .enumerate()
-            .filter(|(_, k)| matches!(k, BuildNode::Interior { .. }))
-            .max_by(|a, b| half_area(a.1.bounds()).total_cmp(&half_area(b.1.bounds())))
-            .map(|(i, _)| i);
+        // Open the interior child with the largest surface area (the last on a tie).
+        let mut pick = None;
+        let mut best = -1.0f32;
+        for (i, &a) in areas[..len].iter().enumerate() {
+            if a >= 0.0 && a >= best {
+                pick = Some(i);
+                best = a;
+            }
+        }
         let Some(i) = pick else { break };
         let BuildNode::Interior { children, .. } = slots[i] else {
             unreachable!()
         };
         slots[i] = &children[0];
         slots[len] = &children[1];
+        areas[i] = area(slots[i]);
+        areas[len] = area(slots[len]);
         len += 1;
     }
     let kids = &slots[..len];
