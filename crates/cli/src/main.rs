@@ -7,6 +7,7 @@
 
 mod info;
 mod raycast;
+mod render;
 
 use anyhow::bail;
 use clap::{Args, Parser, Subcommand, ValueEnum};
@@ -49,9 +50,27 @@ enum Command {
         after_help = "Examples:\n  luxel raycast bunny.obj rays.npy -o hits.npz\n  luxel raycast bunny.obj shadow.npy -o occluded.npz --any-hit --accel kdtree"
     )]
     Raycast(raycast::RaycastArgs),
+    /// Render the built-in Cornell box (Mitsuba 3's) with the path tracer.
+    #[command(
+        after_help = "Examples:\n  luxel render -o cornell-box.png\n  luxel render -o cornell.exr --spp 1024 --seed 7"
+    )]
+    Render(render::RenderArgs),
+    /// Work with images.
+    #[command(subcommand)]
+    Img(ImgCommand),
     /// Measure luxel's speed.
     #[command(subcommand)]
     Bench(BenchCommand),
+}
+
+#[derive(Subcommand, Debug)]
+enum ImgCommand {
+    /// Print the relative MSE of an image against a reference; optionally write a
+    /// false-colour error image.
+    #[command(
+        after_help = "Examples:\n  luxel img diff render.exr reference.exr\n  luxel img diff render.exr reference.exr -o error.png"
+    )]
+    Diff(render::DiffArgs),
 }
 
 #[derive(Subcommand, Debug)]
@@ -166,7 +185,7 @@ impl std::fmt::Display for UsageError {
 
 impl std::error::Error for UsageError {}
 
-fn usage(msg: impl Into<String>) -> anyhow::Error {
+pub(crate) fn usage(msg: impl Into<String>) -> anyhow::Error {
     UsageError(msg.into()).into()
 }
 
@@ -177,7 +196,7 @@ static STDOUT_CLOSED: AtomicBool = AtomicBool::new(false);
 /// (`BrokenPipe`) is remembered in [`STDOUT_CLOSED`], so that `main` ends quietly with 0 however
 /// the error was wrapped on its way up (serde, a format writer, anyhow); any other error is
 /// given a message that names `<stdout>` in the format of every other error.
-struct Stdout(io::StdoutLock<'static>);
+pub(crate) struct Stdout(io::StdoutLock<'static>);
 
 impl Stdout {
     fn new() -> Self {
@@ -271,12 +290,14 @@ fn run(cli: &Cli) -> anyhow::Result<()> {
         }
         Command::Mesh(MeshCommand::Convert(a)) => convert(a, &read(a.from), cli.quiet),
         Command::Raycast(a) => raycast::raycast(a, &read(None), cli.quiet),
+        Command::Render(a) => render::render(a, cli.quiet),
+        Command::Img(ImgCommand::Diff(a)) => render::diff(a),
         Command::Bench(BenchCommand::Accel(a)) => raycast::bench_accel(a, &read(None), cli.quiet),
     }
 }
 
 /// Refuses, before any work, an output path whose folder does not exist or that is a folder.
-fn check_output_folder(path: &Path) -> anyhow::Result<()> {
+pub(crate) fn check_output_folder(path: &Path) -> anyhow::Result<()> {
     let folder = match path.parent() {
         Some(p) if !p.as_os_str().is_empty() => p,
         _ => Path::new("."),

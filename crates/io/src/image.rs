@@ -7,6 +7,29 @@ use luxel_math::Rgb;
 use std::io::{self, Cursor};
 use std::path::{Path, PathBuf};
 
+/// The relative mean squared error of `image` against `reference`, as Mitsuba 3 and the
+/// rendering literature define it: the mean over all pixels and channels of
+/// `(x - r)² / (r² + 0.01)` (the 0.01 keeps dark pixels from dominating). `None` when the
+/// sizes differ.
+#[must_use]
+pub fn relative_mse(image: &LinearImage, reference: &LinearImage) -> Option<f64> {
+    if image.width != reference.width
+        || image.height != reference.height
+        || image.pixels.len() != reference.pixels.len()
+        || image.pixels.is_empty()
+    {
+        return None;
+    }
+    let mut sum = 0.0f64;
+    for (a, b) in image.pixels.iter().zip(&reference.pixels) {
+        for (x, r) in a.to_array().into_iter().zip(b.to_array()) {
+            let (x, r) = (f64::from(x), f64::from(r));
+            sum += (x - r) * (x - r) / (r * r + 0.01);
+        }
+    }
+    Some(sum / (3.0 * image.pixels.len() as f64))
+}
+
 /// A linear-RGB image: `pixels[y * width + x]`, (0, 0) at the top left.
 #[derive(Clone, Debug, PartialEq)]
 pub struct LinearImage {
@@ -281,6 +304,21 @@ pub fn decode_exr(bytes: &[u8]) -> Result<LinearImage, String> {
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    #[test]
+    fn relative_mse_is_the_mean_of_squared_error_over_reference_squared_plus_a_hundredth() {
+        let a = LinearImage::new(2, 1, Rgb::splat(1.0));
+        let zero = LinearImage::new(2, 1, Rgb::BLACK);
+        assert_eq!(relative_mse(&a, &a), Some(0.0));
+        // (1 - 0)² / (0 + 0.01) = 100 in every channel.
+        assert!((relative_mse(&a, &zero).unwrap() - 100.0).abs() < 1e-9);
+        // (0 - 1)² / (1 + 0.01) against a reference of 1.
+        assert!((relative_mse(&zero, &a).unwrap() - 1.0 / 1.01).abs() < 1e-9);
+        let mut half = zero.clone();
+        half.pixels[0] = Rgb::splat(1.0);
+        assert!((relative_mse(&half, &zero).unwrap() - 50.0).abs() < 1e-9);
+        assert_eq!(relative_mse(&a, &LinearImage::new(1, 2, Rgb::BLACK)), None);
+    }
 
     fn gradient(w: u32, h: u32) -> LinearImage {
         let mut img = LinearImage::new(w, h, Rgb::BLACK);
