@@ -63,6 +63,7 @@ pub fn cornell_box() -> Scene {
         to_world: t(rows),
         material,
         emission: None,
+        flip_normals: false,
     };
     let mut light = shape(
         Geometry::Rectangle,
@@ -252,6 +253,7 @@ pub fn cornell_box() -> Scene {
         spp: 64,
         materials,
         shapes,
+        environment: None,
     })
     .expect("the built-in Cornell box is a valid scene")
 }

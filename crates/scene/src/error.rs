@@ -40,6 +40,9 @@ pub enum SceneError {
         /// The missing material's index.
         material: usize,
     },
+    /// The environment's radiance is negative or not finite.
+    #[error("environment: radiance must be finite and non-negative")]
+    Environment,
     /// A shape's emitted radiance is negative or not finite.
     #[error("shape {shape}: emitted radiance must be finite and non-negative")]
     Radiance {

@@ -24,7 +24,7 @@ mod shape;
 
 pub use camera::{Camera, FovAxis};
 pub use error::SceneError;
-pub use materials::{Diffuse, Material};
+pub use materials::{Dielectric, Diffuse, Material, Mirror};
 pub use shape::{Geometry, Shape};
 
 use luxel_math::Rgb;
@@ -86,6 +86,9 @@ pub struct SceneParts {
     pub materials: Vec<Material>,
     /// The shapes.
     pub shapes: Vec<Shape>,
+    /// Radiance arriving from every direction that meets no shape (a constant environment),
+    /// or `None` for black.
+    pub environment: Option<Rgb>,
 }
 
 /// A checked scene. See the [crate documentation](crate).
@@ -136,7 +139,18 @@ impl Scene {
                 }
             }
         }
+        if let Some(l) = parts.environment {
+            if !valid_radiance(l) {
+                return Err(SceneError::Environment);
+            }
+        }
         Ok(Self { parts })
+    }
+
+    /// The constant environment's radiance, if any.
+    #[must_use]
+    pub fn environment(&self) -> Option<Rgb> {
+        self.parts.environment
     }
 
     /// The camera.

@@ -22,6 +22,9 @@ pub struct Shape {
     pub material: usize,
     /// Radiance emitted from its front side, for an area light.
     pub emission: Option<Rgb>,
+    /// Turn the shape's front to the other side (Mitsuba's `flip_normals`): a cube then
+    /// faces inward.
+    pub flip_normals: bool,
 }
 
 /// The rectangle's corners, counter-clockwise seen from `+z`.
@@ -43,7 +46,7 @@ impl Shape {
             Geometry::Rectangle => vec![[RECT[0], RECT[1], RECT[2]], [RECT[0], RECT[2], RECT[3]]],
             Geometry::Cube => cube_triangles(),
         };
-        let flip = self.to_world.swaps_handedness();
+        let flip = self.to_world.swaps_handedness() != self.flip_normals;
         local
             .into_iter()
             .map(|t| {
@@ -105,6 +108,7 @@ mod tests {
             to_world: Transform::IDENTITY,
             material: 0,
             emission: None,
+            flip_normals: false,
         };
         let tris = s.triangles();
         let area: f32 = tris.iter().map(|t| 0.5 * normal(t).length()).sum();
@@ -121,6 +125,7 @@ mod tests {
             to_world: Transform::IDENTITY,
             material: 0,
             emission: None,
+            flip_normals: false,
         };
         let tris = s.triangles();
         assert_eq!(tris.len(), 12);
@@ -144,6 +149,7 @@ mod tests {
             to_world: Transform::scale(1.0, 1.0, -1.0),
             material: 0,
             emission: None,
+            flip_normals: false,
         };
         // The normal (0, 0, 1) maps by the inverse transpose to (0, 0, -1).
         for t in &s.triangles() {

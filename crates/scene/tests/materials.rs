@@ -34,7 +34,7 @@ fn diffuse_sampling_follows_its_pdf_at_every_incident_angle() {
         let mut rng = Rng::new(7, stream);
         let mut hist = DirectionHistogram::new(SphereDomain::Sphere, 20, 40);
         for _ in 0..SAMPLES {
-            if let Some(s) = m.sample(wi, rng.uniform_2d()) {
+            if let Some(s) = m.sample(wi, 0.5, rng.uniform_2d()) {
                 hist.add(dir64(s.wo));
             }
         }
@@ -56,7 +56,9 @@ fn diffuse_sample_weights_are_eval_over_pdf() {
     let mut rng = Rng::new(7, 10);
     for _ in 0..10_000 {
         let wi = incident(0.05 + 0.95 * rng.uniform_f32());
-        let s = m.sample(wi, rng.uniform_2d()).expect("above the surface");
+        let s = m
+            .sample(wi, 0.5, rng.uniform_2d())
+            .expect("above the surface");
         let f = m.eval(wi, s.wo);
         for (w, f) in s.weight.to_array().into_iter().zip(f.to_array()) {
             let expect = f / s.pdf;
@@ -97,7 +99,7 @@ fn diffuse_reflects_its_reflectance_and_nothing_from_below() {
     let below = Vector3::new(0.0, 0.0, -1.0);
     assert_eq!(m.eval(below, Vector3::new(0.0, 0.0, 1.0)), Rgb::BLACK);
     assert_eq!(m.eval(Vector3::new(0.0, 0.0, 1.0), below), Rgb::BLACK);
-    assert!(m.sample(below, Point2::new(0.3, 0.3)).is_none());
+    assert!(m.sample(below, 0.5, Point2::new(0.3, 0.3)).is_none());
 }
 
 #[test]

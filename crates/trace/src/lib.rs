@@ -97,7 +97,13 @@ pub fn render(
                         let fx = x as f32 + rng.uniform_f32();
                         let fy = y as f32 + rng.uniform_f32();
                         let (o, d) = scene.camera().ray(fx, fy, w, h);
-                        let l = tracer.radiance(o, d, scene.integrator(), &mut rng);
+                        let l = tracer.radiance(
+                            o,
+                            d,
+                            scene.integrator(),
+                            scene.environment(),
+                            &mut rng,
+                        );
                         stats.samples += 1;
                         if l.is_finite() {
                             sum[0] += f64::from(l.r);

@@ -57,13 +57,14 @@ fn power_heuristic(a: f32, b: f32) -> f32 {
 
 impl Tracer<'_> {
     /// The radiance arriving at `origin` from direction `-dir` (`dir` a unit vector): one
-    /// path-traced sample, drawing from `rng`.
+    /// path-traced sample, drawing from `rng`; rays that meet nothing see `environment`.
     #[must_use]
     pub fn radiance(
         &self,
         origin: Point3,
         dir: Vector3,
         settings: PathSettings,
+        environment: Option<Rgb>,
         rng: &mut Rng,
     ) -> Rgb {
         let g = self.geometry;
@@ -74,7 +75,17 @@ impl Tracer<'_> {
         let mut prev_pdf: Option<f32> = None;
         let mut prev_point = origin;
         let mut segments = 1u32;
-        while let Some(hit) = self.bvh.closest_hit(&RayQuery::new(ray)) {
+        // The product of the relative indices of refraction crossed (for Russian roulette).
+        let mut eta = 1.0f32;
+        loop {
+            let Some(hit) = self.bvh.closest_hit(&RayQuery::new(ray)) else {
+                // Escaped: the environment, reached by BSDF sampling only (it is not sampled
+                // directly), so with weight 1.
+                if let Some(env) = environment {
+                    result += throughput * env;
+                }
+                break;
+            };
             let prim = hit.prim as usize;
             let Some(surface) = self.tris.surface(prim, hit.u, hit.v) else {
                 break;
@@ -97,16 +108,22 @@ impl Tracer<'_> {
                 }
             }
             // 2. Path length.
-            if segments >= settings.max_depth || cos_front <= 0.0 {
+            if segments >= settings.max_depth {
                 break;
             }
             let frame = Frame::from_normal(n);
             let wi = frame.to_local(wi_world);
             let material = g.material[prim];
-            // 3. Emitter sampling.
+            // 3. Emitter sampling (useless at a Dirac delta, and at the back of a one-sided
+            // material, where eval is 0 anyway).
             let u_pick = rng.uniform_f32();
             let u_point = rng.uniform_2d();
-            if let Some(ls) = self.sample_light(u_pick, u_point) {
+            let light = if material.is_delta() || cos_front <= 0.0 {
+                None
+            } else {
+                self.sample_light(u_pick, u_point)
+            };
+            if let Some(ls) = light {
                 let to_light = ls.hit.point - surface.point;
                 let d2 = to_light.length_squared();
                 if d2 > 0.0 {
@@ -133,18 +150,24 @@ impl Tracer<'_> {
                 }
             }
             // 4. BSDF sampling.
-            let Some(bs) = material.sample(wi, rng.uniform_2d()) else {
+            let u_lobe = rng.uniform_f32();
+            let Some(bs) = material.sample(wi, u_lobe, rng.uniform_2d()) else {
                 break;
             };
             throughput = throughput * bs.weight;
+            eta *= bs.eta;
             let next = frame.from_local(bs.wo);
             ray = spawn_ray(&surface, next);
-            prev_pdf = Some(bs.pdf);
+            // After a Dirac delta no other strategy could have found the next vertex: an
+            // emitter hit there counts fully.
+            prev_pdf = (!bs.delta).then_some(bs.pdf);
             prev_point = surface.point;
             // 5. Russian roulette.
             let u_rr = rng.uniform_f32();
             if segments >= settings.rr_depth {
-                let q = throughput.r.max(throughput.g).max(throughput.b).min(0.95);
+                // Mitsuba's survival probability: the throughput with the radiance scaling of
+                // refractions undone.
+                let q = (throughput.r.max(throughput.g).max(throughput.b) * eta * eta).min(0.95);
                 // q > 0 here (a black throughput ended the path), so u_rr >= q is a plain
                 // comparison.
                 if u_rr >= q {

@@ -1,5 +1,7 @@
 //! The built-in Cornell box against Mitsuba 3's reference image of the same scene.
 
+#![allow(clippy::print_stderr)] // the test reports what it measured
+
 use luxel_io::image::{read_image, relative_mse, LinearImage};
 use luxel_scene::builtin::cornell_box;
 use luxel_testkit::data::shared_data;

@@ -30,14 +30,7 @@ impl Default for Diffuse {
 
 impl Diffuse {
     pub(crate) fn check(&self) -> Result<(), String> {
-        let r = self.reflectance;
-        if !(r.is_finite() && r.r >= 0.0 && r.g >= 0.0 && r.b >= 0.0) {
-            return Err(format!(
-                "diffuse reflectance ({}, {}, {}) must be finite and non-negative",
-                r.r, r.g, r.b
-            ));
-        }
-        Ok(())
+        super::check_colour("diffuse reflectance", self.reflectance)
     }
 
     /// `ρ / π · cos θ_o` above the surface, else black.
@@ -70,6 +63,8 @@ impl Diffuse {
             wo,
             weight: self.reflectance,
             pdf,
+            delta: false,
+            eta: 1.0,
         })
     }
 }
