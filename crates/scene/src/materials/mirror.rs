@@ -2,9 +2,9 @@
 //! `specular_reflectance`).
 //!
 //! Light arriving from `wi` leaves only in the mirror direction `(-wi.x, -wi.y, wi.z)`, scaled
-//! by the reflectance. The BSDF is a Dirac delta: [`Mirror::eval`] and [`Mirror::pdf`] are 0
-//! for every pair of directions, and only [`Mirror::sample`] finds the reflection (weight =
-//! the reflectance). One-sided: nothing is reflected from below the surface.
+//! by the reflectance. The BSDF is a Dirac delta: [`super::Material::eval`] and
+//! [`super::Material::pdf`] are 0 for every pair of directions, and only [`Mirror::sample`]
+//! finds the reflection (weight = the reflectance). One-sided: nothing is reflected from below the surface.
 //!
 //! | parameter | default | meaning |
 //! |---|---|---|
