@@ -261,6 +261,7 @@ pub fn cornell_box() -> Scene {
 #[cfg(test)]
 mod tests {
     use super::*;
+    use luxel_math::Point2;
 
     #[test]
     fn the_cornell_box_light_faces_down_and_the_walls_face_inward() {
@@ -285,13 +286,15 @@ mod tests {
     #[test]
     fn the_camera_sits_at_z_3_9_and_looks_down_minus_z_with_red_on_the_left() {
         let s = cornell_box();
-        let (o, d) = s.camera().ray(128.0, 128.0, 256, 256);
+        let (o, d) = s
+            .camera()
+            .ray(128.0, 128.0, 256, 256, Point2::new(0.5, 0.5));
         assert!((o.z - 3.9).abs() < 1e-5 && o.x.abs() < 1e-6 && o.y.abs() < 1e-6);
         assert!(d.z < -0.999);
         // The left edge of the image looks towards -x (the red wall).
-        let (_, left) = s.camera().ray(0.0, 128.0, 256, 256);
+        let (_, left) = s.camera().ray(0.0, 128.0, 256, 256, Point2::new(0.5, 0.5));
         assert!(left.x < 0.0);
-        let (_, top) = s.camera().ray(128.0, 0.0, 256, 256);
+        let (_, top) = s.camera().ray(128.0, 0.0, 256, 256, Point2::new(0.5, 0.5));
         assert!(top.y > 0.0);
         // Half the field of view at the edge: tan(19.65385°).
         let half = (left.x / left.z).abs();

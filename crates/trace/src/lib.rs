@@ -96,7 +96,8 @@ pub fn render(
                         let mut rng = Rng::for_sample(options.seed, pixel, u64::from(s));
                         let fx = x as f32 + rng.uniform_f32();
                         let fy = y as f32 + rng.uniform_f32();
-                        let (o, d) = scene.camera().ray(fx, fy, w, h);
+                        let lens = rng.uniform_2d();
+                        let (o, d) = scene.camera().ray(fx, fy, w, h, lens);
                         let l = tracer.radiance(
                             o,
                             d,
