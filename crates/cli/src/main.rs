@@ -50,9 +50,9 @@ enum Command {
         after_help = "Examples:\n  luxel raycast bunny.obj rays.npy -o hits.npz\n  luxel raycast bunny.obj shadow.npy -o occluded.npz --any-hit --accel kdtree"
     )]
     Raycast(raycast::RaycastArgs),
-    /// Render the built-in Cornell box (Mitsuba 3's) with the path tracer.
+    /// Render a scene file (or the built-in Cornell box) with the path tracer.
     #[command(
-        after_help = "Examples:\n  luxel render -o cornell-box.png\n  luxel render -o cornell.exr --spp 1024 --seed 7"
+        after_help = "Examples:\n  luxel render -o cornell-box.png\n  luxel render scenes/glass-and-mirror.toml -o glass.png\n  luxel render -o cornell.exr --spp 1024 --seed 7"
     )]
     Render(render::RenderArgs),
     /// Work with images.

@@ -12,6 +12,8 @@ use std::time::Instant;
 
 #[derive(Args, Debug)]
 pub(crate) struct RenderArgs {
+    /// A luxel TOML scene file (see the README); without one, the built-in Cornell box.
+    scene: Option<PathBuf>,
     /// Output image: .png (sRGB, 8 bits) or .exr (linear float).
     #[arg(short, long, default_value = "cornell-box.png")]
     output: PathBuf,
@@ -52,7 +54,10 @@ fn output_kind(path: &Path) -> anyhow::Result<()> {
 pub(crate) fn render(a: &RenderArgs, quiet: bool) -> anyhow::Result<()> {
     output_kind(&a.output)?;
     check_output_folder(&a.output)?;
-    let mut scene = luxel_scene::builtin::cornell_box();
+    let mut scene = match &a.scene {
+        Some(path) => luxel_io::scene_toml::read_scene(path)?,
+        None => luxel_scene::builtin::cornell_box(),
+    };
     if let Some(spp) = a.spp {
         scene = scene.with_spp(spp)?;
     }

@@ -185,8 +185,11 @@ pub fn encode_exr(img: &LinearImage) -> Result<Vec<u8>, String> {
     });
     let image = Image::from_channels((w, img.height as usize), channels);
     let mut out = Cursor::new(Vec::new());
+    // One block after another: parallel compression writes blocks in the order they finish,
+    // so the same image would give different files.
     image
         .write()
+        .non_parallel()
         .to_buffered(&mut out)
         .map_err(|e| e.to_string())?;
     Ok(out.into_inner())
@@ -304,6 +307,18 @@ pub fn decode_exr(bytes: &[u8]) -> Result<LinearImage, String> {
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    #[test]
+    fn the_same_image_gives_the_same_exr_bytes() {
+        let mut img = LinearImage::new(300, 200, Rgb::BLACK);
+        for (i, p) in img.pixels.iter_mut().enumerate() {
+            *p = Rgb::new(i as f32 * 1e-3, (i % 7) as f32, 0.5);
+        }
+        let a = encode_exr(&img).unwrap();
+        for _ in 0..5 {
+            assert_eq!(encode_exr(&img).unwrap(), a);
+        }
+    }
 
     #[test]
     fn relative_mse_is_the_mean_of_squared_error_over_reference_squared_plus_a_hundredth() {

@@ -48,6 +48,7 @@ pub mod npy;
 pub mod npz;
 pub mod obj;
 pub mod ply;
+pub mod scene_toml;
 mod text;
 
 pub use atomic::{write_atomic, WriteError};
