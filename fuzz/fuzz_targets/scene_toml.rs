@@ -1,0 +1,32 @@
+//! The TOML scene reader must never panic, and a scene it accepts must render (at one sample
+//! on a small film) without a panic and with finite pixels. Non-finite samples (hostile
+//! values such as radiance near f32::MAX times a throughput) are dropped and counted by the
+//! renderer, as documented; they are not a failure here.
+#![no_main]
+
+use libfuzzer_sys::fuzz_target;
+
+fuzz_target!(|data: &[u8]| {
+    let Ok(text) = std::str::from_utf8(data) else {
+        return;
+    };
+    let Ok(scene) = luxel_io::scene_toml::parse_scene(text, std::path::Path::new("fuzz.toml"))
+    else {
+        return;
+    };
+    // Keep each run short: a tiny film, one sample, short paths.
+    let mut parts = scene.into_parts();
+    parts.film.width = parts.film.width.min(4);
+    parts.film.height = parts.film.height.min(4);
+    parts.spp = 1;
+    parts.integrator.max_depth = parts.integrator.max_depth.min(8);
+    parts.shapes.truncate(16);
+    let Ok(scene) = luxel_scene::Scene::new(parts) else {
+        return;
+    };
+    if let Ok((image, _stats)) =
+        luxel_trace::render(&scene, &luxel_trace::RenderOptions::default(), &|_, _| {})
+    {
+        assert!(image.pixels.iter().all(|p| p.is_finite()));
+    }
+});
