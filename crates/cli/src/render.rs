@@ -10,6 +10,10 @@ use std::path::{Path, PathBuf};
 use std::sync::Mutex;
 use std::time::Instant;
 
+/// The most samples one render may take (about a day at a million samples per second):
+/// larger requests are refused up front with the estimate, not started.
+const MAX_SAMPLES: u64 = 100_000_000_000;
+
 #[derive(Args, Debug)]
 pub(crate) struct RenderArgs {
     /// A luxel TOML scene file (see the README); without one, the built-in Cornell box.
@@ -68,6 +72,15 @@ pub(crate) fn render(a: &RenderArgs, quiet: bool) -> anyhow::Result<()> {
     let pool = pool.build().context("cannot start worker threads")?;
     let film = scene.film();
     let samples = u64::from(film.width) * u64::from(film.height) * u64::from(scene.spp());
+    if samples > MAX_SAMPLES {
+        return Err(usage(format!(
+            "{}x{} pixels at {} spp is {samples} samples, about {:.0} hours at 1 million samples              per second: at most {MAX_SAMPLES} are rendered in one run (lower --spp or the film)",
+            film.width,
+            film.height,
+            scene.spp(),
+            samples as f64 / 1e6 / 3600.0
+        )));
+    }
     let show = !quiet && std::io::stderr().is_terminal();
     let start = Instant::now();
     let last = Mutex::new(0u64);

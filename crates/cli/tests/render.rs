@@ -61,6 +61,17 @@ fn render_refuses_bad_outputs_and_counts_before_any_work() {
     assert_eq!(o.status.code(), Some(1), "{}", stderr(&o));
     let o = run(&["render", "--spp", "0"]);
     assert_eq!(o.status.code(), Some(2), "{}", stderr(&o));
+    // 256 x 256 x 2^24 samples: refused with the estimate, before any work.
+    let o = run(&[
+        "render",
+        "-o",
+        dir.path().join("x.png").to_str().unwrap(),
+        "--spp",
+        "16777216",
+    ]);
+    assert_eq!(o.status.code(), Some(2), "{}", stderr(&o));
+    assert!(stderr(&o).contains("hours"), "{}", stderr(&o));
+    assert!(!dir.path().join("x.png").exists());
 }
 
 #[test]
