@@ -216,12 +216,19 @@ pub fn intersect_triangle_moller_trumbore(
 pub fn triangle_surface(p0: Point3, p1: Point3, p2: Point3, b: [f32; 3]) -> Option<SurfaceHit> {
     let n = (p1 - p0).cross(p2 - p0).try_normalize()?;
     let [b0, b1, b2] = b;
-    let blend = |i: usize| b0 * p0[i] + b1 * p1[i] + b2 * p2[i];
-    let point = Point3::new(blend(0), blend(1), blend(2));
-    let abs_sum = |i: usize| (b0 * p0[i]).abs() + (b1 * p1[i]).abs() + (b2 * p2[i]).abs();
+    // Component by component (no indexing), the same operations in the same order.
+    let (x0, x1, x2) = (b0 * p0.x, b1 * p1.x, b2 * p2.x);
+    let (y0, y1, y2) = (b0 * p0.y, b1 * p1.y, b2 * p2.y);
+    let (z0, z1, z2) = (b0 * p0.z, b1 * p1.z, b2 * p2.z);
+    let point = Point3::new(x0 + x1 + x2, y0 + y1 + y2, z0 + z1 + z2);
     let g = gamma(7);
-    let error = Vector3::new(g * abs_sum(0), g * abs_sum(1), g * abs_sum(2));
-    if !point.is_finite() || !error.is_finite() {
+    let error = Vector3::new(
+        g * (x0.abs() + x1.abs() + x2.abs()),
+        g * (y0.abs() + y1.abs() + y2.abs()),
+        g * (z0.abs() + z1.abs() + z2.abs()),
+    );
+    // The error bound is finite exactly when every term is, and then so is the point.
+    if !error.is_finite() {
         return None;
     }
     Some(SurfaceHit {
