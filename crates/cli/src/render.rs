@@ -31,6 +31,36 @@ pub(crate) struct RenderArgs {
     /// Worker threads (default: all cores).
     #[arg(long, value_parser = clap::value_parser!(u16).range(1..))]
     threads: Option<u16>,
+    /// What to render: the path-traced image, or a debug image of the first hits.
+    #[arg(long, value_enum, default_value = "path")]
+    integrator: IntegratorArg,
+}
+
+/// `--integrator`.
+#[derive(clap::ValueEnum, Clone, Copy, Debug)]
+enum IntegratorArg {
+    /// The path tracer (the scene's settings).
+    Path,
+    /// The geometric normal at the first hit (raw, -1 to 1; write EXR).
+    Normals,
+    /// The first hit's material albedo.
+    Albedo,
+    /// The distance to the first hit (write EXR).
+    Depth,
+    /// Ambient occlusion at the first hit.
+    Ao,
+}
+
+impl From<IntegratorArg> for luxel_trace::Mode {
+    fn from(a: IntegratorArg) -> Self {
+        match a {
+            IntegratorArg::Path => Self::Path,
+            IntegratorArg::Normals => Self::Normals,
+            IntegratorArg::Albedo => Self::Albedo,
+            IntegratorArg::Depth => Self::Depth,
+            IntegratorArg::Ao => Self::Ao,
+        }
+    }
 }
 
 #[derive(Args, Debug)]
@@ -106,7 +136,10 @@ pub(crate) fn render(a: &RenderArgs, quiet: bool) -> anyhow::Result<()> {
     let (image, stats) = pool.install(|| {
         luxel_trace::render(
             &scene,
-            &luxel_trace::RenderOptions { seed: a.seed },
+            &luxel_trace::RenderOptions {
+                seed: a.seed,
+                mode: a.integrator.into(),
+            },
             &progress,
         )
     })?;

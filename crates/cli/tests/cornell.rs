@@ -15,7 +15,15 @@ fn the_cornell_box_matches_mitsubas_reference_within_its_noise() {
     let reference = read_image(&path).expect("the reference EXR reads");
     let spp = 64;
     let scene = cornell_box().with_spp(spp).expect("valid spp");
-    let (image, stats) = render(&scene, &RenderOptions { seed: 1 }, &|_, _| {}).expect("renders");
+    let (image, stats) = render(
+        &scene,
+        &RenderOptions {
+            seed: 1,
+            ..Default::default()
+        },
+        &|_, _| {},
+    )
+    .expect("renders");
     assert_eq!(stats.non_finite, 0, "no NaN or infinite sample");
     let image = LinearImage {
         width: image.width,

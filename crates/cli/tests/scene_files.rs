@@ -15,10 +15,17 @@ fn the_cornell_box_file_renders_exactly_the_built_in_scene() {
     let built_in = luxel_scene::builtin::cornell_box();
     let go = |s: luxel_scene::Scene| {
         let s = s.with_spp(2).unwrap();
-        render(&s, &RenderOptions { seed: 9 }, &|_, _| {})
-            .unwrap()
-            .0
-            .pixels
+        render(
+            &s,
+            &RenderOptions {
+                seed: 9,
+                ..Default::default()
+            },
+            &|_, _| {},
+        )
+        .unwrap()
+        .0
+        .pixels
     };
     let (a, b) = (go(file), go(built_in));
     assert!(a

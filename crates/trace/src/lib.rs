@@ -10,6 +10,7 @@
 //! at every vertex and one BSDF-sampled continuation, combined by multiple importance
 //! sampling with the power heuristic, and Russian roulette from `rr_depth` on.
 
+pub mod aov;
 mod error;
 mod geometry;
 pub mod path;
@@ -52,6 +53,27 @@ pub struct RenderStats {
 pub struct RenderOptions {
     /// Seed of the random streams.
     pub seed: u64,
+    /// What each sample computes.
+    pub mode: Mode,
+}
+
+/// What each sample computes: the path-traced radiance, or one of the debug images of
+/// [`aov`].
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
+pub enum Mode {
+    /// The path tracer (the scene's `[integrator]`).
+    #[default]
+    Path,
+    /// The front-facing unit geometric normal at the first hit, raw (`-1` to `1` per
+    /// component); black where the ray meets nothing.
+    Normals,
+    /// The first hit's material albedo (diffuse and mirror reflectance; 1 for glass).
+    Albedo,
+    /// The distance to the first hit, in every channel; 0 where the ray meets nothing.
+    Depth,
+    /// Ambient occlusion at the first hit: the fraction of cosine-weighted directions above
+    /// the surface that meet nothing (pbrt's `ambientocclusion`, unbounded distance).
+    Ao,
 }
 
 /// Renders `scene` with the scene's own sample count; `progress` is called after each tile
@@ -98,13 +120,16 @@ pub fn render(
                         let fy = y as f32 + rng.uniform_f32();
                         let lens = rng.uniform_2d();
                         let (o, d) = scene.camera().ray(fx, fy, w, h, lens);
-                        let l = tracer.radiance(
-                            o,
-                            d,
-                            scene.integrator(),
-                            scene.environment(),
-                            &mut rng,
-                        );
+                        let l = match options.mode {
+                            Mode::Path => tracer.radiance(
+                                o,
+                                d,
+                                scene.integrator(),
+                                scene.environment(),
+                                &mut rng,
+                            ),
+                            mode => tracer.aov(o, d, mode, &mut rng),
+                        };
                         stats.samples += 1;
                         if l.is_finite() {
                             sum[0] += f64::from(l.r);

@@ -11,7 +11,16 @@ fn render_on(threads: usize, seed: u64) -> Vec<luxel_math::Rgb> {
         .build()
         .expect("a pool");
     let (image, stats) = pool
-        .install(|| render(&scene, &RenderOptions { seed }, &|_, _| {}))
+        .install(|| {
+            render(
+                &scene,
+                &RenderOptions {
+                    seed,
+                    ..Default::default()
+                },
+                &|_, _| {},
+            )
+        })
         .expect("renders");
     assert_eq!(stats.non_finite, 0);
     assert_eq!(stats.samples, 256 * 256 * 2);

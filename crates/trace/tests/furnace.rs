@@ -56,7 +56,15 @@ fn cube(to_world: Transform, emission: Option<Rgb>, flip_normals: bool) -> Shape
 }
 
 fn pixels(s: &Scene) -> Vec<Rgb> {
-    let (image, stats) = render(s, &RenderOptions { seed: 3 }, &|_, _| {}).expect("renders");
+    let (image, stats) = render(
+        s,
+        &RenderOptions {
+            seed: 3,
+            ..Default::default()
+        },
+        &|_, _| {},
+    )
+    .expect("renders");
     assert_eq!(stats.non_finite, 0, "no NaN or infinite sample");
     image.pixels
 }
