@@ -3,7 +3,7 @@
 use crate::{check_output_folder, usage, Stdout};
 use anyhow::Context;
 use clap::Args;
-use luxel_io::image::{read_image, relative_mse, write_image, LinearImage};
+use luxel_io::image::{read_image, relative_mse, relative_squared_error, write_image, LinearImage};
 use luxel_math::Rgb;
 use std::io::{IsTerminal, Write};
 use std::path::{Path, PathBuf};
@@ -211,19 +211,7 @@ pub(crate) fn diff(a: &DiffArgs) -> anyhow::Result<()> {
             .pixels
             .iter()
             .zip(&reference.pixels)
-            .map(|(x, r)| {
-                let e: f64 = x
-                    .to_array()
-                    .into_iter()
-                    .zip(r.to_array())
-                    .map(|(x, r)| {
-                        let (x, r) = (f64::from(x), f64::from(r));
-                        (x - r) * (x - r) / (r * r + 0.01)
-                    })
-                    .sum::<f64>()
-                    / 3.0;
-                false_colour(e)
-            })
+            .map(|(&x, &r)| false_colour(relative_squared_error(x, r)))
             .collect();
         write_image(
             o,

@@ -166,3 +166,39 @@ fn files_that_are_not_scenes_are_refused() {
         .to_string();
     assert!(e.contains("missing.toml"), "{e}");
 }
+
+#[test]
+fn a_file_of_many_shapes_reads_and_names_the_last_ones_line() {
+    // ~900 KB, 20,000 shapes: line numbers come from one index of the file, not a scan per
+    // shape (which made such a file quadratic: minutes).
+    let mut text = MINIMAL.to_string();
+    let n = 20_000;
+    for _ in 0..n {
+        text.push_str("[[shapes]]\ntype = \"cube\"\nmaterial = \"grey\"\n");
+    }
+    let s = parse_scene(&text, Path::new("s.toml")).expect("valid");
+    assert_eq!(s.shapes().len(), n + 1);
+    text.push_str("[[shapes]]\ntype = \"cube\"\nmaterial = \"nope\"\n");
+    let last = text.lines().count() - 2;
+    let e = error_of(&text);
+    assert!(e.starts_with(&format!("s.toml:{last}:")), "{e}");
+}
+
+#[test]
+fn extreme_transforms_render_finite_pixels() {
+    for step in [
+        "{ scale = [1e30, 1e30, 1e30] }",
+        "{ scale = [1e-30, 1e-30, 1e-30] }",
+        "{ translate = [3e38, 0, 0] }",
+        "{ scale = [1e19, 1e-19, 1] }",
+    ] {
+        let text = format!(
+            "{MINIMAL}transform = [{step}]\nemission = [1e30, 1e30, 1e30]\n[environment]\nradiance = [1, 1, 1]\n[film]\nwidth = 8\nheight = 8\n[sampler]\nspp = 2\n"
+        );
+        let Ok(scene) = parse_scene(&text, Path::new("s.toml")) else {
+            continue; // refused (singular or not finite): also fine
+        };
+        let (img, _) = render(&scene, &RenderOptions::default(), &|_, _| {}).expect("renders");
+        assert!(img.pixels.iter().all(|p| p.is_finite()), "{step}");
+    }
+}

@@ -20,14 +20,28 @@ pub fn relative_mse(image: &LinearImage, reference: &LinearImage) -> Option<f64>
     {
         return None;
     }
-    let mut sum = 0.0f64;
-    for (a, b) in image.pixels.iter().zip(&reference.pixels) {
-        for (x, r) in a.to_array().into_iter().zip(b.to_array()) {
+    let sum: f64 = image
+        .pixels
+        .iter()
+        .zip(&reference.pixels)
+        .map(|(&x, &r)| relative_squared_error(x, r))
+        .sum();
+    Some(sum / image.pixels.len() as f64)
+}
+
+/// One pixel's term of [`relative_mse`]: the mean over its channels of
+/// `(x - r)² / (r² + 0.01)`.
+#[must_use]
+pub fn relative_squared_error(x: Rgb, r: Rgb) -> f64 {
+    x.to_array()
+        .into_iter()
+        .zip(r.to_array())
+        .map(|(x, r)| {
             let (x, r) = (f64::from(x), f64::from(r));
-            sum += (x - r) * (x - r) / (r * r + 0.01);
-        }
-    }
-    Some(sum / (3.0 * image.pixels.len() as f64))
+            (x - r) * (x - r) / (r * r + 0.01)
+        })
+        .sum::<f64>()
+        / 3.0
 }
 
 /// A linear-RGB image: `pixels[y * width + x]`, (0, 0) at the top left.

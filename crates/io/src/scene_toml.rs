@@ -282,13 +282,21 @@ fn rgb(c: [f32; 3]) -> Rgb {
     Rgb::new(c[0], c[1], c[2])
 }
 
-/// The 1-based line of byte `offset` in `text`.
-fn line_of(text: &str, offset: usize) -> usize {
-    text.as_bytes()[..offset.min(text.len())]
-        .iter()
-        .filter(|&&b| b == b'\n')
-        .count()
-        + 1
+/// Byte offsets where lines start, for finding the line of an offset in `O(log n)` (a scan
+/// per lookup would make a file of many shapes quadratic).
+struct Lines(Vec<usize>);
+
+impl Lines {
+    fn new(text: &str) -> Self {
+        let mut starts = vec![0];
+        starts.extend(memchr::memchr_iter(b'\n', text.as_bytes()).map(|i| i + 1));
+        Self(starts)
+    }
+
+    /// The 1-based line of byte `offset`.
+    fn of(&self, offset: usize) -> usize {
+        self.0.partition_point(|&start| start <= offset)
+    }
 }
 
 /// The transform of a list of steps, applied first to last.
@@ -380,11 +388,12 @@ pub fn parse_scene(text: &str, path: &Path) -> Result<Scene, SceneReadError> {
         line,
         message,
     };
+    let lines = Lines::new(text);
     let raw: RawScene = toml::from_str(text).map_err(|e| {
-        let line = e.span().map(|s| line_of(text, s.start));
+        let line = e.span().map(|s| lines.of(s.start));
         err(line, e.message().to_string())
     })?;
-    let camera_line = Some(line_of(text, raw.camera.span().start));
+    let camera_line = Some(lines.of(raw.camera.span().start));
     let c = raw.camera.get_ref();
     let to_world = match (&c.look_at, c.transform.is_empty()) {
         (Some(_), false) => {
@@ -462,9 +471,19 @@ pub fn parse_scene(text: &str, path: &Path) -> Result<Scene, SceneReadError> {
             }),
         });
     }
+    let material_lines: Vec<usize> = raw
+        .materials
+        .values()
+        .map(|m| lines.of(m.span().start))
+        .collect();
+    let shape_lines: Vec<usize> = raw
+        .shapes
+        .iter()
+        .map(|s| lines.of(s.span().start))
+        .collect();
     let mut shapes = Vec::new();
-    for s in &raw.shapes {
-        let line = Some(line_of(text, s.span().start));
+    for (s, &line) in raw.shapes.iter().zip(&shape_lines) {
+        let line = Some(line);
         let r = s.get_ref();
         let material = *names.get(r.material.as_str()).ok_or_else(|| {
             err(
@@ -499,16 +518,6 @@ pub fn parse_scene(text: &str, path: &Path) -> Result<Scene, SceneReadError> {
         shapes,
         environment: raw.environment.map(|e| rgb(e.radiance)),
     };
-    let shape_lines: Vec<usize> = raw
-        .shapes
-        .iter()
-        .map(|s| line_of(text, s.span().start))
-        .collect();
-    let material_lines: Vec<usize> = raw
-        .materials
-        .values()
-        .map(|m| line_of(text, m.span().start))
-        .collect();
     Scene::new(parts).map_err(|e| {
         let line = match &e {
             luxel_scene::SceneError::Camera(_) => camera_line,

@@ -76,6 +76,17 @@ pub enum Mode {
     Ao,
 }
 
+/// The pixels `x0..x1` by `y0..y1` of tile `tile` (row-major, `tiles_x` tiles per row) of a
+/// `w` x `h` film.
+fn tile_rect(tile: usize, tiles_x: u32, w: u32, h: u32) -> (u32, u32, u32, u32) {
+    let tiles_x = tiles_x as usize;
+    let (x0, y0) = (
+        (tile % tiles_x) as u32 * TILE,
+        (tile / tiles_x) as u32 * TILE,
+    );
+    (x0, y0, (x0 + TILE).min(w), (y0 + TILE).min(h))
+}
+
 /// Renders `scene` with the scene's own sample count; `progress` is called after each tile
 /// with the numbers of tiles done and in all (from worker threads, in any order).
 ///
@@ -100,13 +111,7 @@ pub fn render(
         .into_par_iter()
         .with_max_len(1)
         .map(|tile| {
-            let tile = tile as u64;
-            let (tx, ty) = (
-                (tile % u64::from(tiles_x)) as u32,
-                (tile / u64::from(tiles_x)) as u32,
-            );
-            let (x0, y0) = (tx * TILE, ty * TILE);
-            let (x1, y1) = ((x0 + TILE).min(w), (y0 + TILE).min(h));
+            let (x0, y0, x1, y1) = tile_rect(tile, tiles_x, w, h);
             let mut out = Vec::with_capacity(((x1 - x0) * (y1 - y0)) as usize);
             let mut stats = RenderStats::default();
             for y in y0..y1 {
@@ -155,13 +160,7 @@ pub fn render(
     let mut pixels = vec![Rgb::BLACK; w as usize * h as usize];
     let mut stats = RenderStats::default();
     for (tile, (values, s)) in tiles.into_iter().enumerate() {
-        let tile = tile as u64;
-        let (tx, ty) = (
-            (tile % u64::from(tiles_x)) as u32,
-            (tile / u64::from(tiles_x)) as u32,
-        );
-        let (x0, y0) = (tx * TILE, ty * TILE);
-        let x1 = (x0 + TILE).min(w);
+        let (x0, y0, x1, _) = tile_rect(tile, tiles_x, w, h);
         let tw = (x1 - x0) as usize;
         for (i, v) in values.into_iter().enumerate() {
             let (x, y) = (x0 as usize + i % tw, y0 as usize + i / tw);

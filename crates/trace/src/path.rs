@@ -197,8 +197,7 @@ impl Tracer<'_> {
             .partition_point(|&c| c <= target)
             .min(g.lights.len() - 1);
         let tri = g.lights[i] as usize;
-        let [b0, b1, b2] = sample_uniform_triangle(u_point);
-        let _ = b0;
+        let [_, b1, b2] = sample_uniform_triangle(u_point);
         let hit = self.tris.surface(tri, b1, b2)?;
         Some(LightSample {
             hit,
