@@ -4,7 +4,7 @@
 set -euo pipefail
 cd "$(dirname "$0")"
 secs="${1:-600}"
-for t in obj mtl ply mesh_ops npy accel scene_toml; do
+for t in obj mtl ply mesh_ops npy accel scene_toml scene_xml; do
   mkdir -p "corpus/$t"
   echo "== $t: ${secs}s" >&2
   cargo +nightly fuzz run "$t" "corpus/$t" "seeds/$t" -- \

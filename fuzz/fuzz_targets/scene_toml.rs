@@ -5,13 +5,15 @@
 #![no_main]
 
 use libfuzzer_sys::fuzz_target;
+use luxel_scene::Integrator;
 
 fuzz_target!(|data: &[u8]| {
     let Ok(text) = std::str::from_utf8(data) else {
         return;
     };
-    let Ok(scene) = luxel_io::scene_toml::parse_scene(text, std::path::Path::new("fuzz.toml"))
-    else {
+    // The scene's folder does not exist, so no mesh file is ever read.
+    let path = std::path::Path::new("/nonexistent-luxel-fuzz/fuzz.toml");
+    let Ok(scene) = luxel_io::scene_toml::parse_scene(text, path) else {
         return;
     };
     // Keep each run short: a tiny film, one sample, short paths.
@@ -19,7 +21,14 @@ fuzz_target!(|data: &[u8]| {
     parts.film.width = parts.film.width.min(4);
     parts.film.height = parts.film.height.min(4);
     parts.spp = 1;
-    parts.integrator.max_depth = parts.integrator.max_depth.min(8);
+    match &mut parts.integrator {
+        Integrator::Path(p) => p.max_depth = p.max_depth.min(8),
+        Integrator::Direct(d) => {
+            d.emitter_samples = d.emitter_samples.min(4);
+            d.bsdf_samples = d.bsdf_samples.min(4);
+        }
+        Integrator::Whitted(w) => w.max_depth = w.max_depth.min(8),
+    }
     parts.shapes.truncate(16);
     let Ok(scene) = luxel_scene::Scene::new(parts) else {
         return;

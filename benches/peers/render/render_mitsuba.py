@@ -31,6 +31,8 @@ def main():
     ap.add_argument("--repeat", type=int, default=3)
     ap.add_argument("--threads", type=int, default=0, help="worker threads (default: all cores)")
     ap.add_argument("-o", "--output", default="")
+    ap.add_argument("--no-warmup", action="store_true",
+                    help="time the first render too (kernel compilation included), as a user running once sees it")
     a = ap.parse_args()
     if a.variant.startswith("llvm") and "DRJIT_LIBLLVM_PATH" not in os.environ and os.path.exists(LLVM):
         os.environ["DRJIT_LIBLLVM_PATH"] = LLVM
@@ -40,7 +42,9 @@ def main():
     mi.set_variant(a.variant)
     if a.threads > 0:
         dr.set_thread_count(a.threads)
+    t_load = time.perf_counter()
     scene = mi.load_file(a.scene)
+    t_load = time.perf_counter() - t_load
     per = a.pass_spp if a.pass_spp > 0 else a.spp
     if a.spp % per != 0:
         sys.exit(f"render_mitsuba.py: --spp {a.spp} is not a multiple of --pass-spp {per}")
@@ -55,7 +59,8 @@ def main():
         dr.eval(out)
         return out
 
-    render_all()  # warm-up: compiles the kernels
+    if not a.no_warmup:
+        render_all()  # warm-up: compiles the kernels
     times = []
     img = None
     for _ in range(a.repeat):
@@ -68,7 +73,8 @@ def main():
     msps = w * h * a.spp / med / 1e6
     if a.output:
         mi.Bitmap(img).write(a.output)
-    print(f"mitsuba {a.variant} spp {a.spp} ({passes} x {per}) median {med:.3f} s  {msps:.2f} Msamples/s")
+    print(f"mitsuba {a.variant} spp {a.spp} ({passes} x {per}) median {med:.3f} s  {msps:.2f} Msamples/s"
+          f"  (scene load {t_load:.3f} s)")
 
 
 if __name__ == "__main__":

@@ -1,10 +1,14 @@
 #!/usr/bin/env bash
-# luxel render beside Mitsuba 3 on Mitsuba's Cornell box, one command from a clean clone:
-#   benches/peers/render/run.sh              (SPPS="64 1024" REPEAT=3 LUXEL=target/release/luxel)
+# luxel render beside Mitsuba 3 on the same scene files, one command from a clean clone:
+#   benches/peers/render/run.sh              (SPPS="64 1024" REPEAT=3 LUXEL=target/release/luxel
+#                                             BIG=1: also the 1M-triangle scene)
 # Installs the peers (benches/peers/setup.sh, plus mitsuba and Debian's libllvm19 for the llvm
-# variant), renders cornell-box.xml from ../shared/data/ref with luxel and with Mitsuba's
-# scalar_rgb and llvm_ad_rgb at each spp on all cores, and prints seconds, Msamples/s and the
-# relative MSE of each image against Mitsuba's 16384-spp reference.
+# variant), renders cornell-box.xml from ../shared/data/ref with luxel (which reads the XML
+# file itself) and with Mitsuba's scalar_rgb and llvm_ad_rgb at each spp on all cores, and
+# prints seconds, Msamples/s and the relative MSE of each image against Mitsuba's 16384-spp
+# reference. With BIG=1 it then writes a scene with a mesh of a million triangles
+# (make_big_mesh.py) and times both renderers on it at 64 spp, including loading the mesh,
+# the error measured against a 4096-spp Mitsuba render of it.
 set -euo pipefail
 root="$(cd "$(dirname "${BASH_SOURCE[0]}")/../../.." && pwd)"
 cd "$root"
@@ -32,7 +36,7 @@ for spp in $spps; do
     secs=()
     for r in $(seq "$repeat"); do
         t0=$(date +%s.%N)
-        "$luxel" render -q -o "$out/luxel.exr" --spp "$spp" --seed "$r"
+        "$luxel" render "$ref/cornell-box.xml" -q -o "$out/luxel.exr" --spp "$spp" --seed "$r"
         secs+=("$(echo "$(date +%s.%N) - $t0" | bc -l)")
     done
     med=$(printf '%s\n' "${secs[@]}" | sort -g | awk '{a[NR]=$1} END {print a[int((NR+1)/2)]}')
@@ -49,3 +53,33 @@ for spp in $spps; do
         printf '%-22s %6s %10.2f %12.2f %12s\n' "mitsuba $variant" "$spp" "$med" "$(echo "65536 * $spp / $med / 1000000" | bc -l)" "$err"
     done
 done
+
+if [ "${BIG:-0}" = 1 ]; then
+    python3 benches/peers/render/make_big_mesh.py "$out/big" --triangles 1000000 >/dev/null
+    scene="$out/big/big-mesh.xml"
+    "$py" benches/peers/render/render_mitsuba.py "$scene" --variant llvm_ad_rgb --spp 4096 \
+        --pass-spp 256 --repeat 1 -o "$out/big/ref.exr" >/dev/null 2>&1
+    echo "1M-triangle scene (256 x 256, 64 spp, max_depth 8; seconds from start to image written):"
+    secs=()
+    for r in $(seq "$repeat"); do
+        t0=$(date +%s.%N)
+        "$luxel" render "$scene" -q -o "$out/big/luxel.exr" --spp 64 --seed "$r"
+        secs+=("$(echo "$(date +%s.%N) - $t0" | bc -l)")
+    done
+    med=$(printf '%s\n' "${secs[@]}" | sort -g | awk '{a[NR]=$1} END {print a[int((NR+1)/2)]}')
+    err=$("$luxel" img diff "$out/big/luxel.exr" "$out/big/ref.exr" | awk '{print $3}')
+    printf '%-22s %6s %10.2f %12.2f %12s\n' luxel 64 "$med" "$(echo "65536 * 64 / $med / 1000000" | bc -l)" "$err"
+    for variant in scalar_rgb llvm_ad_rgb; do
+        # Mitsuba's time: loading the scene plus one render, as a user running once sees it
+        # (kernel compilation included; no warm-up render), median of REPEAT runs.
+        secs=()
+        for r in $(seq "$repeat"); do
+            line=$("$py" benches/peers/render/render_mitsuba.py "$scene" --variant "$variant" --spp 64 \
+                --repeat 1 --no-warmup -o "$out/big/mi.exr" 2>/dev/null)
+            secs+=("$(echo "$line" | sed -E 's/.*median ([0-9.]+) s.*load ([0-9.]+) s.*/\1 + \2/' | bc -l)")
+        done
+        med=$(printf '%s\n' "${secs[@]}" | sort -g | awk '{a[NR]=$1} END {print a[int((NR+1)/2)]}')
+        err=$("$luxel" img diff "$out/big/mi.exr" "$out/big/ref.exr" | awk '{print $3}')
+        printf '%-22s %6s %10.2f %12.2f %12s\n' "mitsuba $variant" 64 "$med" "$(echo "65536 * 64 / $med / 1000000" | bc -l)" "$err"
+    done
+fi

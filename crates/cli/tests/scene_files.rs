@@ -66,7 +66,18 @@ fn error_of(text: &str) -> String {
 fn a_minimal_scene_takes_the_documented_defaults() {
     let s = parse_scene(MINIMAL, Path::new("s.toml")).expect("valid");
     assert_eq!((s.film().width, s.film().height, s.spp()), (256, 256, 64));
-    assert_eq!((s.integrator().max_depth, s.integrator().rr_depth), (8, 5));
+    assert_eq!(
+        s.integrator(),
+        luxel_scene::Integrator::Path(luxel_scene::PathSettings {
+            max_depth: 8,
+            rr_depth: 5
+        })
+    );
+    assert_eq!(
+        s.film().filter,
+        luxel_scene::Filter::Gaussian { stddev: 0.5 }
+    );
+    assert!(s.lights().is_empty());
     assert_eq!(s.environment(), None);
     // look_at: +z towards the target.
     let (o, d) = s

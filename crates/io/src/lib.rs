@@ -7,6 +7,8 @@
 //! - Arrays: [`npy`] reads and writes NumPy `.npy` arrays ([`NpyArray`]: a shape and C-order
 //!   elements of one of seven types), and [`npz`] the `.npz` archives of named arrays that
 //!   numpy's `savez` and `savez_compressed` write (reference data such as ray hits).
+//! - Scenes: [`scene_xml`] reads a subset of Mitsuba 3's XML scene format into a checked
+//!   [`Scene`](luxel_scene::Scene), with the file and line of every error.
 //! - Output is atomic ([`write_atomic`]): a temporary file in the target folder, renamed
 //!   when complete, so an error or a kill never leaves a half-written file.
 //!
@@ -48,7 +50,9 @@ pub mod npy;
 pub mod npz;
 pub mod obj;
 pub mod ply;
+pub mod scene_mesh;
 pub mod scene_toml;
+pub mod scene_xml;
 mod text;
 
 pub use atomic::{write_atomic, WriteError};

@@ -321,13 +321,25 @@ fn load_material_library(
 /// not read: it leaves the folder (absolute, `..` above the folder, or a link out of it) and
 /// `allow_outside` is false.
 fn resolve_library(folder: &Path, lib: &str, allow_outside: bool) -> Result<PathBuf, String> {
-    let rel = PathBuf::from(lib.replace('\\', "/"));
+    resolve_inside(folder, lib, allow_outside, "the OBJ file's folder")
+}
+
+/// The path of `rel`, as written in a file in `folder` (`\` read as `/`), or why it is not
+/// read: it leaves `folder` (absolute, `..` above the folder, or a link out of it) and
+/// `allow_outside` is false. `place` names the folder in the message.
+pub(crate) fn resolve_inside(
+    folder: &Path,
+    rel: &str,
+    allow_outside: bool,
+    place: &str,
+) -> Result<PathBuf, String> {
+    let rel = PathBuf::from(rel.replace('\\', "/"));
     if allow_outside {
         return Ok(folder.join(rel));
     }
     let refuse = |why: &str| {
         Err(format!(
-            "{why}, outside the OBJ file's folder (pass --allow-outside-paths to read it)"
+            "{why}, outside {place} (pass --allow-outside-paths to read it)"
         ))
     };
     let mut depth = 0usize;

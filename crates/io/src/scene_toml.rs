@@ -29,10 +29,13 @@
 //! [`MAX_SCENE_BYTES`]; only a regular file or a FIFO is read.
 
 use crate::mesh_file::{read_input, InputError};
+use crate::scene_mesh::{load_scene_mesh, SceneReadOptions};
 use luxel_math::{Point3, Rgb, Transform, Vector3};
 use luxel_scene::{
-    Camera, Dielectric, Diffuse, Film, FovAxis, Geometry, Material, Mirror, PathSettings, Scene,
-    SceneParts, Shape,
+    metal, Camera, Conductor, Dielectric, Diffuse, DirectSettings, Distribution, Film, Filter,
+    FovAxis, FresnelModel, Geometry, Integrator, Light, Material, Microfacet, Mirror, PathSettings,
+    Plastic, RoughConductor, RoughDielectric, Scene, SceneParts, Shape, WhittedSettings,
+    METAL_NAMES,
 };
 use serde::Deserialize;
 use std::collections::BTreeMap;
@@ -69,6 +72,8 @@ struct RawScene {
     materials: BTreeMap<String, toml::Spanned<RawMaterial>>,
     #[serde(default)]
     shapes: Vec<toml::Spanned<RawShape>>,
+    #[serde(default)]
+    lights: Vec<toml::Spanned<RawLight>>,
 }
 
 #[derive(Deserialize)]
@@ -142,6 +147,8 @@ struct RawTransform {
     /// Sixteen numbers, row by row.
     #[serde(default)]
     matrix: Option<Vec<f32>>,
+    #[serde(default)]
+    look_at: Option<RawLookAt>,
 }
 
 #[derive(Deserialize)]
@@ -151,6 +158,8 @@ struct RawFilm {
     width: u32,
     #[serde(default = "default_side")]
     height: u32,
+    #[serde(default)]
+    filter: RawFilter,
 }
 
 impl Default for RawFilm {
@@ -158,45 +167,58 @@ impl Default for RawFilm {
         Self {
             width: default_side(),
             height: default_side(),
+            filter: RawFilter::default(),
         }
     }
+}
+
+#[derive(Deserialize)]
+#[serde(deny_unknown_fields, tag = "type", rename_all = "lowercase")]
+enum RawFilter {
+    Box,
+    Tent {
+        #[serde(default = "default_tent_radius")]
+        radius: f32,
+    },
+    Gaussian {
+        #[serde(default = "default_stddev")]
+        stddev: f32,
+    },
+}
+
+impl Default for RawFilter {
+    fn default() -> Self {
+        RawFilter::Gaussian {
+            stddev: default_stddev(),
+        }
+    }
+}
+
+fn default_tent_radius() -> f32 {
+    1.0
+}
+
+fn default_stddev() -> f32 {
+    0.5
 }
 
 fn default_side() -> u32 {
     256
 }
 
-#[derive(Deserialize)]
+#[derive(Deserialize, Default)]
 #[serde(deny_unknown_fields)]
 struct RawIntegrator {
-    #[serde(default = "default_integrator", rename = "type")]
-    kind: String,
-    #[serde(default = "default_max_depth")]
-    max_depth: u32,
-    #[serde(default = "default_rr_depth")]
-    rr_depth: u32,
-}
-
-impl Default for RawIntegrator {
-    fn default() -> Self {
-        Self {
-            kind: default_integrator(),
-            max_depth: default_max_depth(),
-            rr_depth: default_rr_depth(),
-        }
-    }
-}
-
-fn default_integrator() -> String {
-    "path".into()
-}
-
-fn default_max_depth() -> u32 {
-    PathSettings::default().max_depth
-}
-
-fn default_rr_depth() -> u32 {
-    PathSettings::default().rr_depth
+    #[serde(default, rename = "type")]
+    kind: Option<String>,
+    #[serde(default)]
+    max_depth: Option<u32>,
+    #[serde(default)]
+    rr_depth: Option<u32>,
+    #[serde(default)]
+    emitter_samples: Option<u32>,
+    #[serde(default)]
+    bsdf_samples: Option<u32>,
 }
 
 #[derive(Deserialize)]
@@ -220,6 +242,29 @@ fn default_spp() -> u32 {
 #[serde(deny_unknown_fields)]
 struct RawEnvironment {
     radiance: [f32; 3],
+    #[serde(default = "default_scale")]
+    scale: f32,
+}
+
+fn default_scale() -> f32 {
+    1.0
+}
+
+#[derive(Deserialize)]
+#[serde(deny_unknown_fields, tag = "type", rename_all = "lowercase")]
+enum RawLight {
+    Point {
+        position: [f32; 3],
+        intensity: [f32; 3],
+        #[serde(default = "default_scale")]
+        scale: f32,
+    },
+    Directional {
+        direction: [f32; 3],
+        irradiance: [f32; 3],
+        #[serde(default = "default_scale")]
+        scale: f32,
+    },
 }
 
 #[derive(Deserialize)]
@@ -238,7 +283,205 @@ enum RawMaterial {
         int_ior: f32,
         #[serde(default = "default_ext_ior")]
         ext_ior: f32,
+        #[serde(default)]
+        fresnel: RawFresnel,
     },
+    Conductor {
+        #[serde(flatten)]
+        metal: RawMetal,
+        #[serde(default)]
+        fresnel: RawFresnel,
+    },
+    RoughConductor {
+        #[serde(flatten)]
+        metal: RawMetal,
+        #[serde(flatten)]
+        rough: RawRough,
+        #[serde(default)]
+        fresnel: RawFresnel,
+    },
+    RoughDielectric {
+        #[serde(flatten)]
+        rough: RawRough,
+        #[serde(default = "default_int_ior")]
+        int_ior: f32,
+        #[serde(default = "default_ext_ior")]
+        ext_ior: f32,
+    },
+    Plastic {
+        #[serde(default = "default_grey")]
+        diffuse_reflectance: [f32; 3],
+        #[serde(default = "default_white")]
+        specular_reflectance: [f32; 3],
+        #[serde(default = "default_plastic_ior")]
+        int_ior: f32,
+        #[serde(default = "default_ext_ior")]
+        ext_ior: f32,
+        #[serde(default)]
+        nonlinear: bool,
+    },
+}
+
+#[derive(Deserialize, Default, Clone, Copy)]
+#[serde(rename_all = "lowercase")]
+enum RawFresnel {
+    #[default]
+    Exact,
+    Schlick,
+}
+
+impl From<RawFresnel> for FresnelModel {
+    fn from(f: RawFresnel) -> Self {
+        match f {
+            RawFresnel::Exact => FresnelModel::Exact,
+            RawFresnel::Schlick => FresnelModel::Schlick,
+        }
+    }
+}
+
+/// A conductor's index: a named metal, or `eta` and `k`.
+#[derive(Deserialize)]
+struct RawMetal {
+    #[serde(default)]
+    metal: Option<String>,
+    #[serde(default)]
+    eta: Option<[f32; 3]>,
+    #[serde(default)]
+    k: Option<[f32; 3]>,
+    #[serde(default = "default_white")]
+    specular_reflectance: [f32; 3],
+}
+
+impl RawMetal {
+    /// `(eta, k)`: the named metal's, the given ones, or a perfect mirror's (η = 0, k = 1).
+    fn index(&self) -> Result<(Rgb, Rgb), String> {
+        match (&self.metal, self.eta, self.k) {
+            (Some(_), Some(_), _) | (Some(_), _, Some(_)) => {
+                Err("give metal or eta and k, not both".into())
+            }
+            (Some(name), None, None) => metal(name).ok_or_else(|| {
+                format!(
+                    "unknown metal \"{name}\" (known: {})",
+                    METAL_NAMES.join(", ")
+                )
+            }),
+            (None, Some(eta), Some(k)) => Ok((rgb(eta), rgb(k))),
+            (None, None, None) => Ok((Rgb::BLACK, Rgb::WHITE)),
+            (None, _, _) => Err("give both eta and k".into()),
+        }
+    }
+}
+
+/// A microfacet distribution: `alpha`, or `alpha_u` and `alpha_v`.
+#[derive(Deserialize)]
+struct RawRough {
+    #[serde(default)]
+    distribution: RawDistribution,
+    #[serde(default)]
+    alpha: Option<f32>,
+    #[serde(default)]
+    alpha_u: Option<f32>,
+    #[serde(default)]
+    alpha_v: Option<f32>,
+}
+
+#[derive(Deserialize, Default, Clone, Copy)]
+#[serde(rename_all = "lowercase")]
+enum RawDistribution {
+    #[default]
+    Ggx,
+    Beckmann,
+}
+
+impl RawRough {
+    fn microfacet(&self) -> Result<Microfacet, String> {
+        let distribution = match self.distribution {
+            RawDistribution::Ggx => Distribution::Ggx,
+            RawDistribution::Beckmann => Distribution::Beckmann,
+        };
+        let (alpha_u, alpha_v) = match (self.alpha, self.alpha_u, self.alpha_v) {
+            (Some(a), None, None) => (a, a),
+            (None, Some(u), Some(v)) => (u, v),
+            (None, None, None) => (0.1, 0.1),
+            (Some(_), _, _) => return Err("give alpha or alpha_u and alpha_v, not both".into()),
+            (None, _, _) => return Err("give both alpha_u and alpha_v".into()),
+        };
+        Ok(Microfacet {
+            distribution,
+            alpha_u,
+            alpha_v,
+        })
+    }
+}
+
+fn default_plastic_ior() -> f32 {
+    Plastic::default().int_ior
+}
+
+/// The material of a `[materials.NAME]` table.
+fn material(m: &RawMaterial) -> Result<Material, String> {
+    Ok(match m {
+        RawMaterial::Diffuse { reflectance } => Material::Diffuse(Diffuse {
+            reflectance: rgb(*reflectance),
+        }),
+        RawMaterial::Mirror { reflectance } => Material::Mirror(Mirror {
+            reflectance: rgb(*reflectance),
+        }),
+        RawMaterial::Dielectric {
+            int_ior,
+            ext_ior,
+            fresnel,
+        } => Material::Dielectric(Dielectric {
+            int_ior: *int_ior,
+            ext_ior: *ext_ior,
+            fresnel: (*fresnel).into(),
+        }),
+        RawMaterial::Conductor { metal, fresnel } => {
+            let (eta, k) = metal.index()?;
+            Material::Conductor(Conductor {
+                eta,
+                k,
+                specular_reflectance: rgb(metal.specular_reflectance),
+                fresnel: (*fresnel).into(),
+            })
+        }
+        RawMaterial::RoughConductor {
+            metal,
+            rough,
+            fresnel,
+        } => {
+            let (eta, k) = metal.index()?;
+            Material::RoughConductor(RoughConductor {
+                microfacet: rough.microfacet()?,
+                eta,
+                k,
+                specular_reflectance: rgb(metal.specular_reflectance),
+                fresnel: (*fresnel).into(),
+            })
+        }
+        RawMaterial::RoughDielectric {
+            rough,
+            int_ior,
+            ext_ior,
+        } => Material::RoughDielectric(RoughDielectric {
+            microfacet: rough.microfacet()?,
+            int_ior: *int_ior,
+            ext_ior: *ext_ior,
+        }),
+        RawMaterial::Plastic {
+            diffuse_reflectance,
+            specular_reflectance,
+            int_ior,
+            ext_ior,
+            nonlinear,
+        } => Material::Plastic(Plastic {
+            diffuse_reflectance: rgb(*diffuse_reflectance),
+            specular_reflectance: rgb(*specular_reflectance),
+            int_ior: *int_ior,
+            ext_ior: *ext_ior,
+            nonlinear: *nonlinear,
+        }),
+    })
 }
 
 fn default_grey() -> [f32; 3] {
@@ -267,15 +510,34 @@ struct RawShape {
     transform: Vec<RawTransform>,
     #[serde(default)]
     emission: Option<[f32; 3]>,
+    #[serde(default = "default_scale")]
+    emission_scale: f32,
     #[serde(default)]
     flip_normals: bool,
+    #[serde(default)]
+    two_sided: bool,
+    /// Spheres: the centre, applied before `transform`.
+    #[serde(default)]
+    center: Option<[f32; 3]>,
+    /// Spheres and disks: the radius, applied before `transform`.
+    #[serde(default)]
+    radius: Option<f32>,
+    /// Meshes: the OBJ or PLY file, relative to the scene file's folder.
+    #[serde(default)]
+    file: Option<String>,
+    /// Meshes: ignore the file's vertex normals and shade flat.
+    #[serde(default)]
+    face_normals: bool,
 }
 
-#[derive(Deserialize, Clone, Copy)]
+#[derive(Deserialize, Clone, Copy, PartialEq, Eq)]
 #[serde(rename_all = "lowercase")]
 enum RawGeometry {
     Rectangle,
     Cube,
+    Sphere,
+    Disk,
+    Mesh,
 }
 
 fn rgb(c: [f32; 3]) -> Rgb {
@@ -306,10 +568,11 @@ fn compose(steps: &[RawTransform]) -> Result<Transform, String> {
         let given = usize::from(s.translate.is_some())
             + usize::from(s.rotate.is_some())
             + usize::from(s.scale.is_some())
-            + usize::from(s.matrix.is_some());
+            + usize::from(s.matrix.is_some())
+            + usize::from(s.look_at.is_some());
         if given != 1 {
             return Err(format!(
-                "transform step {}: give exactly one of translate, rotate, scale, matrix",
+                "transform step {}: give exactly one of translate, rotate, scale, matrix, look_at",
                 i + 1
             ));
         }
@@ -340,8 +603,10 @@ fn compose(steps: &[RawTransform]) -> Result<Transform, String> {
                     i + 1
                 )
             })?
+        } else if let Some(l) = &s.look_at {
+            look_at(l).map_err(|m| format!("transform step {}: {m}", i + 1))?
         } else {
-            unreachable!("exactly one step kind is given")
+            return Err(format!("transform step {}: empty", i + 1));
         };
         t = step * t;
     }
@@ -378,11 +643,135 @@ fn glam_cols(axes: [Vector3; 3], origin: Point3) -> glam::Mat4 {
     )
 }
 
-/// Parses a scene file's text; `path` names it in errors.
+/// Parses a scene file's text with the default [`SceneReadOptions`]; `path` names it in
+/// errors and is where the paths inside it start from.
 ///
 /// # Errors
 /// [`SceneReadError`] with the line of the first problem.
 pub fn parse_scene(text: &str, path: &Path) -> Result<Scene, SceneReadError> {
+    parse_scene_with(text, path, &SceneReadOptions::default())
+}
+
+/// The integrator of the `[integrator]` table.
+fn integrator(r: &RawIntegrator) -> Result<Integrator, String> {
+    let kind = r.kind.as_deref().unwrap_or("path");
+    let refuse = |field: &str, v: Option<u32>| match v {
+        Some(_) => Err(format!(
+            "integrator: {field} does not apply to type \"{kind}\""
+        )),
+        None => Ok(()),
+    };
+    match kind {
+        "path" => {
+            refuse("emitter_samples", r.emitter_samples)?;
+            refuse("bsdf_samples", r.bsdf_samples)?;
+            let d = PathSettings::default();
+            Ok(Integrator::Path(PathSettings {
+                max_depth: r.max_depth.unwrap_or(d.max_depth),
+                rr_depth: r.rr_depth.unwrap_or(d.rr_depth),
+            }))
+        }
+        "direct" => {
+            refuse("max_depth", r.max_depth)?;
+            refuse("rr_depth", r.rr_depth)?;
+            let d = DirectSettings::default();
+            Ok(Integrator::Direct(DirectSettings {
+                emitter_samples: r.emitter_samples.unwrap_or(d.emitter_samples),
+                bsdf_samples: r.bsdf_samples.unwrap_or(d.bsdf_samples),
+            }))
+        }
+        "whitted" => {
+            refuse("rr_depth", r.rr_depth)?;
+            refuse("emitter_samples", r.emitter_samples)?;
+            refuse("bsdf_samples", r.bsdf_samples)?;
+            Ok(Integrator::Whitted(WhittedSettings {
+                max_depth: r.max_depth.unwrap_or(WhittedSettings::default().max_depth),
+            }))
+        }
+        other => Err(format!(
+            "integrator: unknown type \"{other}\" (path, direct or whitted)"
+        )),
+    }
+}
+
+/// A radiance times its scale, refusing a negative or non-finite scale.
+fn scaled(c: [f32; 3], scale: f32, what: &str) -> Result<Rgb, String> {
+    if !(scale.is_finite() && scale >= 0.0) {
+        return Err(format!("{what}: scale {scale} must be finite and >= 0"));
+    }
+    Ok(rgb(c) * scale)
+}
+
+/// The geometry and local transform of a shape table (the sphere's centre and radius, the
+/// disk's radius, the mesh's file), checking that no field is given to a type it does not
+/// apply to.
+fn geometry(
+    r: &RawShape,
+    path: &Path,
+    options: &SceneReadOptions,
+) -> Result<(Geometry, Transform), String> {
+    let kind = r.kind;
+    let name = match kind {
+        RawGeometry::Rectangle => "rectangle",
+        RawGeometry::Cube => "cube",
+        RawGeometry::Sphere => "sphere",
+        RawGeometry::Disk => "disk",
+        RawGeometry::Mesh => "mesh",
+    };
+    let refuse = |field: &str, given: bool| {
+        if given {
+            Err(format!("shape: {field} does not apply to type \"{name}\""))
+        } else {
+            Ok(())
+        }
+    };
+    refuse("center", r.center.is_some() && kind != RawGeometry::Sphere)?;
+    refuse(
+        "radius",
+        r.radius.is_some() && !matches!(kind, RawGeometry::Sphere | RawGeometry::Disk),
+    )?;
+    refuse("file", r.file.is_some() && kind != RawGeometry::Mesh)?;
+    refuse("face_normals", r.face_normals && kind != RawGeometry::Mesh)?;
+    let mut local = Transform::IDENTITY;
+    if let Some(radius) = r.radius {
+        if !(radius.is_finite() && radius > 0.0) {
+            return Err(format!("shape: radius {radius} must be finite and > 0"));
+        }
+        local = Transform::scale_uniform(radius);
+    }
+    if let Some(c) = r.center {
+        let c = Vector3::new(c[0], c[1], c[2]);
+        if !c.is_finite() {
+            return Err("shape: center must be finite".into());
+        }
+        local = Transform::translate(c) * local;
+    }
+    let g = match kind {
+        RawGeometry::Rectangle => Geometry::Rectangle,
+        RawGeometry::Cube => Geometry::Cube,
+        RawGeometry::Sphere => Geometry::Sphere,
+        RawGeometry::Disk => Geometry::Disk,
+        RawGeometry::Mesh => {
+            let file = r
+                .file
+                .as_deref()
+                .ok_or("shape: a mesh needs file = \"name.obj\" or \"name.ply\"")?;
+            Geometry::Mesh(load_scene_mesh(path, file, r.face_normals, options)?)
+        }
+    };
+    Ok((g, local))
+}
+
+/// Parses a scene file's text; `path` names it in errors and is where the paths inside it
+/// (meshes) start from, under `options`.
+///
+/// # Errors
+/// [`SceneReadError`] with the line of the first problem.
+pub fn parse_scene_with(
+    text: &str,
+    path: &Path,
+    options: &SceneReadOptions,
+) -> Result<Scene, SceneReadError> {
     let err = |line: Option<usize>, message: String| SceneReadError {
         path: path.to_path_buf(),
         line,
@@ -445,31 +834,15 @@ pub fn parse_scene(text: &str, path: &Path) -> Result<Scene, SceneReadError> {
             ))
         }
     };
-    if raw.integrator.kind != "path" {
-        return Err(err(
-            None,
-            format!(
-                "integrator: unknown type \"{}\" (path is the one so far)",
-                raw.integrator.kind
-            ),
-        ));
-    }
+    let integrator = integrator(&raw.integrator).map_err(|m| err(None, m))?;
     let mut names = BTreeMap::new();
     let mut materials = Vec::new();
     for (name, m) in &raw.materials {
         names.insert(name.as_str(), materials.len());
-        materials.push(match m.get_ref() {
-            RawMaterial::Diffuse { reflectance } => Material::Diffuse(Diffuse {
-                reflectance: rgb(*reflectance),
-            }),
-            RawMaterial::Mirror { reflectance } => Material::Mirror(Mirror {
-                reflectance: rgb(*reflectance),
-            }),
-            RawMaterial::Dielectric { int_ior, ext_ior } => Material::Dielectric(Dielectric {
-                int_ior: *int_ior,
-                ext_ior: *ext_ior,
-            }),
-        });
+        let line = Some(lines.of(m.span().start));
+        materials.push(
+            material(m.get_ref()).map_err(|e| err(line, format!("material \"{name}\": {e}")))?,
+        );
     }
     let material_lines: Vec<usize> = raw
         .materials
@@ -491,41 +864,87 @@ pub fn parse_scene(text: &str, path: &Path) -> Result<Scene, SceneReadError> {
                 format!("shape: material \"{}\" is not defined", r.material),
             )
         })?;
-        let to_world = compose(&r.transform).map_err(|m| err(line, format!("shape: {m}")))?;
+        let placed = compose(&r.transform).map_err(|m| err(line, format!("shape: {m}")))?;
+        let (geometry, local) = geometry(r, path, options).map_err(|m| err(line, m))?;
+        let emission = r
+            .emission
+            .map(|c| scaled(c, r.emission_scale, "shape: emission"))
+            .transpose()
+            .map_err(|m| err(line, m))?;
+        if r.emission.is_none() && r.emission_scale != 1.0 {
+            return Err(err(line, "shape: emission_scale needs emission".into()));
+        }
         shapes.push(Shape {
-            geometry: match r.kind {
-                RawGeometry::Rectangle => Geometry::Rectangle,
-                RawGeometry::Cube => Geometry::Cube,
-            },
-            to_world,
+            geometry,
+            to_world: placed * local,
             material,
-            emission: r.emission.map(rgb),
+            emission,
             flip_normals: r.flip_normals,
+            two_sided: r.two_sided,
         });
     }
+    let light_lines: Vec<usize> = raw
+        .lights
+        .iter()
+        .map(|l| lines.of(l.span().start))
+        .collect();
+    let mut lights = Vec::new();
+    for (l, &line) in raw.lights.iter().zip(&light_lines) {
+        let v = |a: [f32; 3]| Vector3::new(a[0], a[1], a[2]);
+        lights.push(match *l.get_ref() {
+            RawLight::Point {
+                position,
+                intensity,
+                scale,
+            } => Light::Point {
+                position: Point3::new(position[0], position[1], position[2]),
+                intensity: scaled(intensity, scale, "light").map_err(|m| err(Some(line), m))?,
+            },
+            RawLight::Directional {
+                direction,
+                irradiance,
+                scale,
+            } => Light::Directional {
+                direction: v(direction),
+                irradiance: scaled(irradiance, scale, "light").map_err(|m| err(Some(line), m))?,
+            },
+        });
+    }
+    let environment = raw
+        .environment
+        .as_ref()
+        .map(|e| scaled(e.radiance, e.scale, "environment"))
+        .transpose()
+        .map_err(|m| err(None, m))?;
+    let filter = match raw.film.filter {
+        RawFilter::Box => Filter::Box,
+        RawFilter::Tent { radius } => Filter::Tent { radius },
+        RawFilter::Gaussian { stddev } => Filter::Gaussian { stddev },
+    };
     let parts = SceneParts {
         camera,
         film: Film {
             width: raw.film.width,
             height: raw.film.height,
+            filter,
         },
-        integrator: PathSettings {
-            max_depth: raw.integrator.max_depth,
-            rr_depth: raw.integrator.rr_depth,
-        },
+        integrator,
         spp: raw.sampler.spp,
         materials,
         shapes,
-        environment: raw.environment.map(|e| rgb(e.radiance)),
+        lights,
+        environment,
     };
     Scene::new(parts).map_err(|e| {
         let line = match &e {
             luxel_scene::SceneError::Camera(_) => camera_line,
             luxel_scene::SceneError::Material { index, .. } => material_lines.get(*index).copied(),
             luxel_scene::SceneError::Radiance { shape }
+            | luxel_scene::SceneError::Shape { shape, .. }
             | luxel_scene::SceneError::MissingMaterial { shape, .. } => {
                 shape_lines.get(*shape).copied()
             }
+            luxel_scene::SceneError::Light { index } => light_lines.get(*index).copied(),
             _ => None,
         };
         err(line, e.to_string())
@@ -538,6 +957,21 @@ pub fn parse_scene(text: &str, path: &Path) -> Result<Scene, SceneReadError> {
 /// [`SceneReadError`]: the file cannot be read, is larger than [`MAX_SCENE_BYTES`], is not
 /// UTF-8, or does not describe a valid scene.
 pub fn read_scene(path: &Path) -> Result<Scene, SceneReadError> {
+    read_scene_with(path, &SceneReadOptions::default())
+}
+
+/// Reads the scene file at `path` under `options`.
+///
+/// # Errors
+/// As [`read_scene`].
+pub fn read_scene_with(path: &Path, options: &SceneReadOptions) -> Result<Scene, SceneReadError> {
+    let text = read_scene_text(path)?;
+    parse_scene_with(&text, path, options)
+}
+
+/// The text of the scene file at `path`: a regular file or a FIFO, at most
+/// [`MAX_SCENE_BYTES`], UTF-8.
+pub(crate) fn read_scene_text(path: &Path) -> Result<String, SceneReadError> {
     let err = |message: String| SceneReadError {
         path: path.to_path_buf(),
         line: None,
@@ -556,5 +990,5 @@ pub fn read_scene(path: &Path) -> Result<Scene, SceneReadError> {
     }
     let text = std::str::from_utf8(&bytes)
         .map_err(|e| err(format!("not UTF-8 text (at byte {})", e.valid_up_to())))?;
-    parse_scene(text, path)
+    Ok(text.to_owned())
 }

@@ -1,7 +1,8 @@
 //! Built-in scenes.
 
 use crate::{
-    Camera, Diffuse, Film, FovAxis, Geometry, Material, PathSettings, Scene, SceneParts, Shape,
+    Camera, Diffuse, Film, Filter, FovAxis, Geometry, Integrator, Material, PathSettings, Scene,
+    SceneParts, Shape,
 };
 use luxel_math::{Rgb, Transform};
 
@@ -64,6 +65,7 @@ pub fn cornell_box() -> Scene {
         material,
         emission: None,
         flip_normals: false,
+        two_sided: false,
     };
     let mut light = shape(
         Geometry::Rectangle,
@@ -245,14 +247,16 @@ pub fn cornell_box() -> Scene {
         film: Film {
             width: 256,
             height: 256,
+            filter: Filter::Box,
         },
-        integrator: PathSettings {
+        integrator: Integrator::Path(PathSettings {
             max_depth: 8,
             rr_depth: 5,
-        },
+        }),
         spp: 64,
         materials,
         shapes,
+        lights: Vec::new(),
         environment: None,
     })
     .expect("the built-in Cornell box is a valid scene")

@@ -123,17 +123,52 @@ impl Camera {
     /// The ray through film position `(x, y)` (in pixels, `(0, 0)` at the top-left corner
     /// of a `width` x `height` film), with `lens` a uniform point of `[0, 1)²` picking where
     /// on the lens it starts (a pinhole ignores it): its origin and unit direction in world
-    /// space.
+    /// space. For many rays of one film, [`Camera::film_rays`] computes the field of view
+    /// once.
     #[must_use]
     pub fn ray(&self, x: f32, y: f32, width: u32, height: u32, lens: Point2) -> (Point3, Vector3) {
-        let to_world = self.world_from_camera();
+        self.film_rays(width, height).ray(x, y, lens)
+    }
+
+    /// The camera's rays for a `width` x `height` film, with what does not change from ray
+    /// to ray computed once.
+    #[must_use]
+    pub fn film_rays(&self, width: u32, height: u32) -> FilmRays {
         let (tx, ty) = self.half_tangents(width, height);
+        FilmRays {
+            camera: *self,
+            to_world: self.world_from_camera(),
+            tx,
+            ty,
+            width: width as f32,
+            height: height as f32,
+        }
+    }
+}
+
+/// A camera's rays through one film: see [`Camera::film_rays`].
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct FilmRays {
+    camera: Camera,
+    to_world: Transform,
+    tx: f32,
+    ty: f32,
+    width: f32,
+    height: f32,
+}
+
+impl FilmRays {
+    /// The ray through film position `(x, y)`; see [`Camera::ray`].
+    #[must_use]
+    #[inline]
+    pub fn ray(&self, x: f32, y: f32, lens: Point2) -> (Point3, Vector3) {
+        let to_world = &self.to_world;
         let local = Vector3::new(
-            (1.0 - 2.0 * x / width as f32) * tx,
-            (1.0 - 2.0 * y / height as f32) * ty,
+            (1.0 - 2.0 * x / self.width) * self.tx,
+            (1.0 - 2.0 * y / self.height) * self.ty,
             1.0,
         );
-        match *self {
+        match self.camera {
             Camera::Perspective { .. } => {
                 let origin = to_world.transform_point(Point3::new(0.0, 0.0, 0.0));
                 (origin, to_world.transform_vector(local).normalize())

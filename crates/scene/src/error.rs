@@ -49,4 +49,28 @@ pub enum SceneError {
         /// Index of the shape.
         shape: usize,
     },
+    /// The reconstruction filter's parameters are out of range.
+    #[error("film filter: {0}")]
+    Filter(String),
+    /// The integrator's parameters are out of range.
+    #[error("integrator: {0}")]
+    Integrator(String),
+    /// A shape's transform does not suit its geometry.
+    #[error("shape {shape}: {reason}")]
+    Shape {
+        /// Index of the shape.
+        shape: usize,
+        /// What is wrong.
+        reason: String,
+    },
+    /// The shapes have more triangles than the tracer indexes.
+    #[error("the scene has {0} triangles: at most about 4.29 billion are supported")]
+    TooManyTriangles(u64),
+    /// A point or directional light has a non-finite position or direction, a zero direction,
+    /// or a negative or non-finite intensity.
+    #[error("light {index}: its position or direction must be finite (a direction not zero) and its intensity finite and non-negative")]
+    Light {
+        /// Index of the light.
+        index: usize,
+    },
 }

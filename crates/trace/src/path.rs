@@ -4,49 +4,55 @@
 //!
 //! 1. adds the radiance `x` emits towards the previous vertex, weighted by multiple
 //!    importance sampling against emitter sampling (the power heuristic; weight 1 for the
-//!    camera ray), when `x` lies on the front of an area light;
+//!    camera ray and after a Dirac delta), when `x` lies on the front of an area light;
 //! 2. stops if the path has `max_depth` segments;
-//! 3. samples a point `y` on the emitters (a triangle in proportion to its area, then a
-//!    uniform point on it: density `1 / A` per unit area, `d² / (A cos θ_y)` per unit solid
-//!    angle at `x`), and adds `f(x) · L_e(y) / p` times the power heuristic's weight when
-//!    `y` is visible from `x` and faces it;
+//! 3. samples one emitter (see [`crate::lights`]) and adds `f(x) · L_e / p` times the power
+//!    heuristic's weight (1 for point and directional lights) when the light is visible;
 //! 4. samples the BSDF for the next direction and multiplies the path's throughput by the
 //!    sample's weight `f cos / p`;
-//! 5. from `rr_depth` segments on, continues with probability `q = min(max throughput,
-//!    0.95)` and divides the throughput by `q` (Russian roulette, unbiased).
+//! 5. from `rr_depth` segments on, continues with probability `q = min(max throughput ·
+//!    η², 0.95)` and divides the throughput by `q` (Russian roulette, unbiased).
 //!
-//! Path length counts segments: `max_depth = 1` shows the emitters seen directly, 2 adds
-//! direct lighting, as in Mitsuba. Materials are one-sided: a path that reaches the back of
-//! a surface ends there, and emitters emit from their front only.
+//! A path that leaves the scene sees the environment, weighted against the environment's
+//! own sampling. Path length counts segments: `max_depth = 1` shows the emitters seen
+//! directly, 2 adds direct lighting, as in Mitsuba. Materials are one-sided unless their
+//! shape is `two_sided`: a path that reaches the back of a one-sided surface gets nothing
+//! there, and emitters emit from their front only.
 
-use crate::geometry::RenderGeometry;
+use crate::geometry::{RenderGeometry, ShapeInfo};
 use luxel_accel::{
-    spawn_ray, spawn_ray_between, Accel, Primitives, Ray, RayQuery, SurfaceHit, Triangles, WideBvh,
+    spawn_ray, Accel, Primitives, Ray, RayQuery, Shapes, SurfaceHit, Triangles, WideBvh,
 };
-use luxel_math::sampling::sample_uniform_triangle;
-use luxel_math::{Frame, Point2, Point3, Rgb, Rng, Vector3};
-use luxel_scene::PathSettings;
+use luxel_math::{Frame, Normal3, Point3, Rgb, Rng, Vector3};
+use luxel_scene::{Material, PathSettings};
 
-/// A scene ready to trace: its geometry, the triangles and their BVH.
+/// A scene ready to trace: its geometry, the triangles and analytic shapes and their BVHs.
 #[derive(Debug)]
 pub struct Tracer<'g> {
     pub(crate) geometry: &'g RenderGeometry,
     pub(crate) tris: Triangles<'g>,
     pub(crate) bvh: WideBvh<Triangles<'g>>,
+    pub(crate) shapes: Shapes<'g>,
+    pub(crate) shape_bvh: Option<WideBvh<Shapes<'g>>>,
 }
 
-/// A point sampled on the emitters.
-struct LightSample {
-    hit: SurfaceHit,
-    radiance: Rgb,
-    /// Density per unit area.
-    pdf_area: f32,
+/// A ray's closest hit, with what shading needs.
+#[derive(Clone, Copy, Debug)]
+pub(crate) struct Interaction {
+    /// The hit point and its error; `normal` is the geometric normal of the front side.
+    pub hit: SurfaceHit,
+    /// The shading normal, on the front side.
+    pub shading: Normal3,
+    /// The scene shape hit.
+    pub shape: u32,
+    /// The ray parameter of the hit.
+    pub t: f32,
 }
 
 /// The power heuristic with exponent 2 for a sample from the strategy of density `a`
 /// against one of density `b`.
 #[inline]
-fn power_heuristic(a: f32, b: f32) -> f32 {
+pub(crate) fn power_heuristic(a: f32, b: f32) -> f32 {
     let (a2, b2) = (a * a, b * b);
     if a2 + b2 > 0.0 {
         a2 / (a2 + b2)
@@ -56,53 +62,166 @@ fn power_heuristic(a: f32, b: f32) -> f32 {
 }
 
 impl Tracer<'_> {
+    /// The closest hit of `ray` within `[0, t_max]`.
+    pub(crate) fn intersect(&self, ray: Ray, t_max: f32) -> Option<Interaction> {
+        let q = RayQuery {
+            ray,
+            t_min: 0.0,
+            t_max,
+        };
+        let tri = self.bvh.closest_hit(&q);
+        if let Some(sb) = &self.shape_bvh {
+            let q2 = RayQuery {
+                t_max: tri.map_or(t_max, |h| h.t),
+                ..q
+            };
+            if let Some(h) = sb.closest_hit(&q2) {
+                if tri.is_none_or(|t| h.t < t.t) {
+                    let i = h.prim as usize;
+                    let mut hit = self.shapes.surface(i, h.u, h.v)?;
+                    let shape = self.geometry.analytic_shape[i];
+                    if self.geometry.shapes[shape as usize].inward {
+                        hit.normal = -hit.normal;
+                    }
+                    return Some(Interaction {
+                        hit,
+                        shading: hit.normal,
+                        shape,
+                        t: h.t,
+                    });
+                }
+            }
+        }
+        let h = tri?;
+        let prim = h.prim as usize;
+        let mut hit = self.tris.surface(prim, h.u, h.v)?;
+        let g = self.geometry;
+        let shape = g.tri_shape[prim];
+        let mut shading = hit.normal;
+        if g.shapes[shape as usize].smooth {
+            let [a, b, c] = g.indices[prim];
+            let (w1, w2) = (h.u, h.v);
+            let w0 = 1.0 - w1 - w2;
+            let [na, nb, nc] = [a, b, c].map(|i| g.normals[i as usize]);
+            let n = Vector3::new(
+                w0 * na.x + w1 * nb.x + w2 * nc.x,
+                w0 * na.y + w1 * nb.y + w2 * nc.y,
+                w0 * na.z + w1 * nb.z + w2 * nc.z,
+            );
+            if let Some(n) = n.try_normalize() {
+                shading = Normal3::new(n.x, n.y, n.z);
+                // The shading normal decides the front (as in pbrt-v4).
+                if shading.dot_vector(hit.normal.to_vector()) < 0.0 {
+                    hit.normal = -hit.normal;
+                }
+            }
+        }
+        Some(Interaction {
+            hit,
+            shading,
+            shape,
+            t: h.t,
+        })
+    }
+
+    /// Whether anything meets `ray` within `[0, t_max]`.
+    pub(crate) fn occluded(&self, ray: Ray, t_max: f32) -> bool {
+        let q = RayQuery {
+            ray,
+            t_min: 0.0,
+            t_max,
+        };
+        self.bvh.any_hit(&q).is_some()
+            || self
+                .shape_bvh
+                .as_ref()
+                .is_some_and(|b| b.any_hit(&q).is_some())
+    }
+
+    /// The shading frame at `it` for `material`: around the shading normal, its `x` axis
+    /// along the shape's tangent for an anisotropic material (so that `alpha_u` runs along
+    /// it), arbitrary (and cheaper) otherwise.
+    #[inline]
+    pub(crate) fn shading_frame(
+        &self,
+        it: &Interaction,
+        info: &ShapeInfo,
+        material: &Material,
+    ) -> Frame {
+        if is_anisotropic(material) {
+            let n = it.shading.to_vector();
+            let t = match info.sphere_center {
+                Some(c) => info.tangent.cross(it.hit.point - c),
+                None => info.tangent,
+            };
+            let mut x = t - n * t.dot(n);
+            if x.length_squared() < 1e-12 * t.length_squared().max(1e-30) {
+                // Along the normal: any other axis.
+                let other = if n.x.abs() < 0.9 {
+                    Vector3::X
+                } else {
+                    Vector3::Y
+                };
+                x = other - n * other.dot(n);
+            }
+            if let Some(x) = x.try_normalize() {
+                return Frame::from_xz(x, n);
+            }
+        }
+        Frame::from_normal(it.shading)
+    }
+
+    /// The shape's information.
+    pub(crate) fn shape(&self, shape: u32) -> &ShapeInfo {
+        &self.geometry.shapes[shape as usize]
+    }
+
+    /// The material of a shape.
+    pub(crate) fn material(&self, info: &ShapeInfo) -> &Material {
+        &self.geometry.materials[info.material as usize]
+    }
+
     /// The radiance arriving at `origin` from direction `-dir` (`dir` a unit vector): one
-    /// path-traced sample, drawing from `rng`; rays that meet nothing see `environment`.
+    /// path-traced sample, drawing from `rng`.
     #[must_use]
     pub fn radiance(
         &self,
         origin: Point3,
         dir: Vector3,
         settings: PathSettings,
-        environment: Option<Rgb>,
         rng: &mut Rng,
     ) -> Rgb {
         let g = self.geometry;
         let mut result = Rgb::BLACK;
         let mut throughput = Rgb::WHITE;
         let mut ray = Ray::new(origin, dir);
-        // Density of the BSDF sample that made `ray` (none for the camera ray).
+        // Density of the BSDF sample that made `ray` (none for the camera ray and after a
+        // Dirac delta).
         let mut prev_pdf: Option<f32> = None;
         let mut prev_point = origin;
         let mut segments = 1u32;
         // The product of the relative indices of refraction crossed (for Russian roulette).
         let mut eta = 1.0f32;
         loop {
-            let Some(hit) = self.bvh.closest_hit(&RayQuery::new(ray)) else {
-                // Escaped: the environment, reached by BSDF sampling only (it is not sampled
-                // directly), so with weight 1.
-                if let Some(env) = environment {
-                    result += throughput * env;
+            let Some(mut it) = self.intersect(ray, f32::INFINITY) else {
+                if let Some((env, _)) = g.environment {
+                    let weight =
+                        prev_pdf.map_or(1.0, |p| power_heuristic(p, self.environment_pdf()));
+                    result += throughput * env * weight;
                 }
                 break;
             };
-            let prim = hit.prim as usize;
-            let Some(surface) = self.tris.surface(prim, hit.u, hit.v) else {
-                break;
-            };
-            let n = surface.normal;
+            let info = *self.shape(it.shape);
             let wi_world = -ray.dir.normalize();
-            let cos_front = wi_world.dot_normal(n);
+            let cos_front = wi_world.dot_normal(it.hit.normal);
             // 1. Emission, from the front only.
-            if let Some(le) = g.emission[prim] {
+            if let Some(le) = info.emission {
                 if cos_front > 0.0 {
-                    let weight = match prev_pdf {
-                        None => 1.0,
-                        Some(pdf_bsdf) => {
-                            let d2 = prev_point.distance_squared(surface.point);
-                            let pdf_light = d2 / (g.light_area() * cos_front);
-                            power_heuristic(pdf_bsdf, pdf_light)
+                    let weight = match (prev_pdf, info.emitter) {
+                        (Some(pdf_bsdf), Some(e)) => {
+                            power_heuristic(pdf_bsdf, self.emitter_pdf(e, prev_point, &it.hit))
                         }
+                        _ => 1.0,
                     };
                     result += throughput * le * weight;
                 }
@@ -111,41 +230,27 @@ impl Tracer<'_> {
             if segments >= settings.max_depth {
                 break;
             }
-            let frame = Frame::from_normal(n);
+            if cos_front < 0.0 && info.two_sided {
+                it.hit.normal = -it.hit.normal;
+                it.shading = -it.shading;
+            }
+            let material = self.material(&info);
+            let frame = self.shading_frame(&it, &info, material);
             let wi = frame.to_local(wi_world);
-            let material = g.material[prim];
-            // 3. Emitter sampling (useless at a Dirac delta, and at the back of a one-sided
-            // material, where eval is 0 anyway).
+            // 3. Emitter sampling (useless at a Dirac delta).
             let u_pick = rng.uniform_f32();
             let u_point = rng.uniform_2d();
-            let light = if material.is_delta() || cos_front <= 0.0 {
-                None
-            } else {
-                self.sample_light(u_pick, u_point)
-            };
-            if let Some(ls) = light {
-                let to_light = ls.hit.point - surface.point;
-                let d2 = to_light.length_squared();
-                if d2 > 0.0 {
-                    let w_world = to_light / d2.sqrt();
-                    let cos_light = -w_world.dot_normal(ls.hit.normal);
-                    let wo = frame.to_local(w_world);
-                    if cos_light > 0.0 && wo.z > 0.0 {
-                        let f = material.eval(wi, wo);
-                        if f != Rgb::BLACK {
-                            let shadow = spawn_ray_between(&surface, &ls.hit);
-                            let q = RayQuery {
-                                ray: shadow,
-                                t_min: 0.0,
-                                t_max: 1.0,
-                            };
-                            if self.bvh.any_hit(&q).is_none() {
-                                let pdf_light = ls.pdf_area * d2 / cos_light;
-                                let pdf_bsdf = material.pdf(wi, wo);
-                                let weight = power_heuristic(pdf_light, pdf_bsdf);
-                                result += throughput * f * ls.radiance * (weight / pdf_light);
-                            }
-                        }
+            if !material.is_delta() {
+                if let Some(ls) = self.sample_emitter(&it.hit, u_pick, u_point) {
+                    let wo = frame.to_local(ls.wi);
+                    let f = material.eval(wi, wo);
+                    if f != Rgb::BLACK && !self.occluded(ls.shadow, ls.t_max) {
+                        let weight = if ls.delta {
+                            1.0
+                        } else {
+                            power_heuristic(ls.pdf, material.pdf(wi, wo))
+                        };
+                        result += throughput * f * ls.radiance * (weight / ls.pdf);
                     }
                 }
             }
@@ -157,52 +262,34 @@ impl Tracer<'_> {
             throughput = throughput * bs.weight;
             eta *= bs.eta;
             let next = frame.from_local(bs.wo);
-            ray = spawn_ray(&surface, next);
-            // After a Dirac delta no other strategy could have found the next vertex: an
-            // emitter hit there counts fully.
+            ray = spawn_ray(&it.hit, next);
             prev_pdf = (!bs.delta).then_some(bs.pdf);
-            prev_point = surface.point;
+            prev_point = it.hit.point;
             // 5. Russian roulette.
             let u_rr = rng.uniform_f32();
             if segments >= settings.rr_depth {
                 // Mitsuba's survival probability: the throughput with the radiance scaling of
                 // refractions undone.
                 let q = (throughput.r.max(throughput.g).max(throughput.b) * eta * eta).min(0.95);
-                // q > 0 here (a black throughput ended the path), so u_rr >= q is a plain
-                // comparison.
                 if u_rr >= q {
                     break;
                 }
                 throughput *= 1.0 / q;
             }
-            if throughput == Rgb::BLACK {
+            if throughput == Rgb::BLACK || !throughput.is_finite() {
                 break;
             }
             segments += 1;
         }
         result
     }
+}
 
-    /// A point on the emitters: a triangle in proportion to its area (`u_pick`), then a
-    /// uniform point on it (`u_point`).
-    fn sample_light(&self, u_pick: f32, u_point: Point2) -> Option<LightSample> {
-        let g = self.geometry;
-        let total = g.light_area();
-        if g.lights.is_empty() || total <= 0.0 {
-            return None;
-        }
-        let target = u_pick * total;
-        let i = g
-            .light_cdf
-            .partition_point(|&c| c <= target)
-            .min(g.lights.len() - 1);
-        let tri = g.lights[i] as usize;
-        let [_, b1, b2] = sample_uniform_triangle(u_point);
-        let hit = self.tris.surface(tri, b1, b2)?;
-        Some(LightSample {
-            hit,
-            radiance: g.emission[tri]?,
-            pdf_area: 1.0 / total,
-        })
+/// Whether a material's roughness differs along its two tangent axes.
+fn is_anisotropic(m: &Material) -> bool {
+    match m {
+        Material::RoughConductor(r) => r.microfacet.alpha_u != r.microfacet.alpha_v,
+        Material::RoughDielectric(r) => r.microfacet.alpha_u != r.microfacet.alpha_v,
+        _ => false,
     }
 }

@@ -2,7 +2,8 @@
 
 use luxel_math::{Rgb, Transform, Vector3};
 use luxel_scene::{
-    Camera, Diffuse, Film, FovAxis, Geometry, Material, PathSettings, Scene, SceneParts, Shape,
+    Camera, Diffuse, Film, Filter, FovAxis, Geometry, Integrator, Material, Scene, SceneParts,
+    Shape,
 };
 use luxel_trace::{render, Mode, RenderOptions};
 
@@ -20,8 +21,9 @@ fn scene() -> Scene {
         film: Film {
             width: SIDE,
             height: SIDE,
+            filter: Filter::Box,
         },
-        integrator: PathSettings::default(),
+        integrator: Integrator::default(),
         spp: 4,
         materials: vec![Material::Diffuse(Diffuse {
             reflectance: Rgb::new(0.2, 0.4, 0.6),
@@ -32,14 +34,25 @@ fn scene() -> Scene {
             material: 0,
             emission: None,
             flip_normals: false,
+            two_sided: false,
         }],
+        lights: Vec::new(),
         environment: None,
     })
     .expect("valid")
 }
 
 fn image(mode: Mode) -> Vec<Rgb> {
-    let (img, stats) = render(&scene(), &RenderOptions { seed: 1, mode }, &|_, _| {}).unwrap();
+    let (img, stats) = render(
+        &scene(),
+        &RenderOptions {
+            seed: 1,
+            mode,
+            ..RenderOptions::default()
+        },
+        &|_, _| {},
+    )
+    .unwrap();
     assert_eq!(stats.non_finite, 0);
     img.pixels
 }
@@ -75,6 +88,7 @@ fn ambient_occlusion_inside_a_closed_box_is_zero() {
         &RenderOptions {
             seed: 2,
             mode: Mode::Ao,
+            ..RenderOptions::default()
         },
         &|_, _| {},
     )

@@ -14,8 +14,10 @@
 //! |---|---|---|
 //! | `int_ior` | 1.5046 (BK7 glass) | index of refraction inside, finite, `> 0` |
 //! | `ext_ior` | 1.000277 (air) | index of refraction outside, finite, `> 0` |
+//! | `fresnel` | `Exact` | [`FresnelModel::Exact`], or [`FresnelModel::Schlick`] (`F0 + (1 − F0)(1 − cos θ)⁵` with the cosine on the less dense side, 1 beyond the critical angle) |
 //! | `specular_reflectance`, `specular_transmittance` | 1 | not yet: always 1 (lossless) |
 
+use super::fresnel::{dielectric64, narrow, FresnelModel};
 use super::BsdfSample;
 use luxel_math::{Rgb, Vector3};
 
@@ -26,6 +28,8 @@ pub struct Dielectric {
     pub int_ior: f32,
     /// Index of refraction outside.
     pub ext_ior: f32,
+    /// Exact Fresnel equations or Schlick's approximation.
+    pub fresnel: FresnelModel,
 }
 
 impl Default for Dielectric {
@@ -33,6 +37,7 @@ impl Default for Dielectric {
         Self {
             int_ior: 1.5046,
             ext_ior: 1.000_277,
+            fresnel: FresnelModel::Exact,
         }
     }
 }
@@ -43,20 +48,8 @@ impl Default for Dielectric {
 /// `cos_i`, 0 under total internal reflection, where `F = 1`) and `eta_ti = η_i / η_t`.
 #[must_use]
 pub fn fresnel_dielectric(cos_i: f32, eta: f32) -> (f32, f32, f32) {
-    let outside = cos_i >= 0.0;
-    let eta_it = if outside { eta } else { 1.0 / eta };
-    let eta_ti = 1.0 / eta_it;
-    let cos_t_sqr = 1.0 - eta_ti * eta_ti * (1.0 - cos_i * cos_i).max(0.0);
-    if cos_t_sqr <= 0.0 {
-        return (1.0, 0.0, eta_ti);
-    }
-    let ci = cos_i.abs();
-    let ct = cos_t_sqr.sqrt();
-    let a_s = (ci - eta_it * ct) / (ci + eta_it * ct);
-    let a_p = (eta_it * ci - ct) / (eta_it * ci + ct);
-    let f = 0.5 * (a_s * a_s + a_p * a_p);
-    let cos_t = if outside { -ct } else { ct };
-    (f.clamp(0.0, 1.0), cos_t, eta_ti)
+    let (f, cos_t, eta_ti) = dielectric64(f64::from(cos_i), f64::from(eta));
+    (narrow(f), narrow(cos_t), narrow(eta_ti))
 }
 
 impl Dielectric {
@@ -75,10 +68,14 @@ impl Dielectric {
         self.int_ior / self.ext_ior
     }
 
-    /// Reflection with probability `F` (the uniform number `u`), else refraction.
+    /// Reflection with probability `F` (the uniform number `u`), else refraction; `None`
+    /// for a direction that is not finite.
     #[must_use]
     pub fn sample(&self, wi: Vector3, u: f32) -> Option<BsdfSample> {
-        let (f, cos_t, eta_ti) = fresnel_dielectric(wi.z, self.eta());
+        if !wi.is_finite() {
+            return None;
+        }
+        let (f, cos_t, eta_ti) = self.fresnel.dielectric(wi.z, self.eta());
         if u < f {
             return Some(BsdfSample {
                 wo: Vector3::new(-wi.x, -wi.y, wi.z),

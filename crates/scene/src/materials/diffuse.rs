@@ -36,7 +36,7 @@ impl Diffuse {
     /// `ρ / π · cos θ_o` above the surface, else black.
     #[must_use]
     pub fn eval(&self, wi: Vector3, wo: Vector3) -> Rgb {
-        if wi.z <= 0.0 || wo.z <= 0.0 {
+        if !(wi.z > 0.0 && wo.z > 0.0) {
             return Rgb::BLACK;
         }
         self.reflectance * (wo.z * std::f32::consts::FRAC_1_PI)
@@ -45,7 +45,7 @@ impl Diffuse {
     /// `cos θ_o / π` above the surface, else 0.
     #[must_use]
     pub fn pdf(&self, wi: Vector3, wo: Vector3) -> f32 {
-        if wi.z <= 0.0 || wo.z <= 0.0 {
+        if !(wi.z > 0.0 && wo.z > 0.0) {
             return 0.0;
         }
         cosine_hemisphere_pdf(wo.z)
@@ -54,7 +54,7 @@ impl Diffuse {
     /// A cosine-distributed direction with weight `ρ`.
     #[must_use]
     pub fn sample(&self, wi: Vector3, u: Point2) -> Option<BsdfSample> {
-        if wi.z <= 0.0 {
+        if !super::positive(wi.z) {
             return None;
         }
         let wo = sample_cosine_hemisphere(u);

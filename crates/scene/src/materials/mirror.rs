@@ -33,10 +33,11 @@ impl Mirror {
         super::check_colour("mirror reflectance", self.reflectance)
     }
 
-    /// The mirror direction of `wi` about the normal, with the reflectance as weight.
+    /// The mirror direction of `wi` about the normal, with the reflectance as weight; `None`
+    /// below the surface or for a direction that is not finite.
     #[must_use]
     pub fn sample(&self, wi: Vector3) -> Option<BsdfSample> {
-        if wi.z <= 0.0 {
+        if !(wi.z > 0.0 && wi.is_finite()) {
             return None;
         }
         Some(BsdfSample {
