@@ -57,6 +57,9 @@ def main():
             acc = img if acc is None else acc + img
         out = acc / passes
         dr.eval(out)
+        # dr.eval only launches the kernels (the LLVM backend runs them asynchronously): wait
+        # for them, or the time would leave out the rendering itself.
+        dr.sync_thread()
         return out
 
     if not a.no_warmup:

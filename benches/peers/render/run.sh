@@ -8,7 +8,7 @@
 # prints seconds, Msamples/s and the relative MSE of each image against Mitsuba's 16384-spp
 # reference. With BIG=1 it then writes a scene with a mesh of a million triangles
 # (make_big_mesh.py) and times both renderers on it at 64 spp, including loading the mesh,
-# the error measured against a 4096-spp Mitsuba render of it.
+# the error measured against a Mitsuba render of it at BIG_REF_SPP (1024) spp.
 set -euo pipefail
 root="$(cd "$(dirname "${BASH_SOURCE[0]}")/../../.." && pwd)"
 cd "$root"
@@ -57,7 +57,7 @@ done
 if [ "${BIG:-0}" = 1 ]; then
     python3 benches/peers/render/make_big_mesh.py "$out/big" --triangles 1000000 >/dev/null
     scene="$out/big/big-mesh.xml"
-    "$py" benches/peers/render/render_mitsuba.py "$scene" --variant llvm_ad_rgb --spp 4096 \
+    "$py" benches/peers/render/render_mitsuba.py "$scene" --variant llvm_ad_rgb --spp "${BIG_REF_SPP:-1024}" \
         --pass-spp 256 --repeat 1 -o "$out/big/ref.exr" >/dev/null 2>&1
     echo "1M-triangle scene (256 x 256, 64 spp, max_depth 8; seconds from start to image written):"
     secs=()
