@@ -213,3 +213,51 @@ fn extreme_transforms_render_finite_pixels() {
         assert!(img.pixels.iter().all(|p| p.is_finite()), "{step}");
     }
 }
+
+#[test]
+fn mesh_paths_stay_in_the_scene_folder_and_must_be_regular_mesh_files() {
+    let dir = tempfile::tempdir().unwrap();
+    std::fs::write(
+        dir.path().join("tri.obj"),
+        "v 0 0 0\nv 1 0 0\nv 0 1 0\nf 1 2 3\n",
+    )
+    .unwrap();
+    let scene = |file: &str| {
+        format!(
+            "[camera]\nlook_at = {{ eye = [0, 0, 3], target = [0, 0, 0] }}\n\
+             [materials.m]\ntype = \"diffuse\"\n\
+             [[shapes]]\ntype = \"mesh\"\nmaterial = \"m\"\nfile = \"{file}\"\n"
+        )
+    };
+    let path = dir.path().join("s.toml");
+    let read = |file: &str| {
+        std::fs::write(&path, scene(file)).unwrap();
+        read_scene(&path)
+    };
+    let s = read("tri.obj").expect("a mesh next to the scene reads");
+    assert_eq!(s.shapes()[0].num_triangles(), 1);
+    for (file, why) in [
+        ("../tri.obj", "climbs out"),
+        ("/etc/passwd", "absolute"),
+        ("/dev/zero", "absolute"),
+        ("missing.obj", "missing.obj"),
+        ("tri.txt", ".obj or .ply"),
+    ] {
+        let e = read(file).expect_err(file).to_string();
+        assert!(e.contains(why), "{file}: {e}");
+    }
+    // A FIFO inside the folder is refused without blocking.
+    #[cfg(unix)]
+    {
+        let fifo = dir.path().join("pipe.obj");
+        let c = std::ffi::CString::new(fifo.to_str().unwrap()).unwrap();
+        // SAFETY: mkfifo(3) on a path in our own temporary folder.
+        assert_eq!(unsafe { libc::mkfifo(c.as_ptr(), 0o600) }, 0);
+        let e = read("pipe.obj").expect_err("a FIFO").to_string();
+        assert!(e.contains("not a regular file"), "{e}");
+    }
+    // A malformed mesh names the mesh file and its line.
+    std::fs::write(dir.path().join("bad.obj"), "v 0 0 0\nf 1 2\n").unwrap();
+    let e = read("bad.obj").expect_err("malformed").to_string();
+    assert!(e.contains("bad.obj:2"), "{e}");
+}
