@@ -5,7 +5,7 @@ use crate::error::TraceError;
 use crate::lights::{AreaSampler, Emitter};
 use crate::path::Tracer;
 use crate::RectangleSampling;
-use luxel_accel::{Shape as AccelShape, Shapes, Triangles, WideBvh};
+use luxel_accel::{BvhOptions, Shape as AccelShape, Shapes, Triangles, WideBvh};
 use luxel_math::{Normal3, Point3, Rgb, Vector3};
 use luxel_scene::{Analytic, Geometry, Light, Material, Scene, Shape};
 
@@ -283,7 +283,18 @@ impl RenderGeometry {
     /// [`TraceError::Accel`] for more triangles than the BVH indexes.
     pub fn tracer(&self) -> Result<Tracer<'_>, TraceError> {
         let tris = Triangles::new(&self.positions, &self.indices)?;
-        let bvh: WideBvh<Triangles<'_>> = WideBvh::build(tris)?;
+        let bvh: WideBvh<Triangles<'_>> = if self.indices.len() <= SMALL_SCENE_TRIANGLES {
+            WideBvh::build_with(
+                tris,
+                &BvhOptions {
+                    max_leaf_size: 2,
+                    leaf_block: 1,
+                    ..BvhOptions::default()
+                },
+            )?
+        } else {
+            WideBvh::build(tris)?
+        };
         let shapes = Shapes::new(&self.analytic)?;
         let shape_bvh = if self.analytic.is_empty() {
             None
@@ -307,6 +318,11 @@ pub(crate) struct LightTriangle {
     pub corners: [Point3; 3],
     pub normal: Normal3,
 }
+
+/// Up to this many triangles, the BVH's leaves hold at most two triangles each and the SAH
+/// counts them one by one: in a scene this small (the Cornell box has 36) most rays reach a
+/// leaf whose four-wide packet would be mostly misses.
+const SMALL_SCENE_TRIANGLES: usize = 1024;
 
 /// Adds the triangle with corners `p` to the light triangles, returning the new running area.
 fn push_light(g: &mut RenderGeometry, _tri: u32, [a, b, c]: [Point3; 3], sum: f64) -> f64 {
