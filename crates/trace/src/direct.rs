@@ -37,13 +37,7 @@ impl Tracer<'_> {
                 result += le;
             }
         }
-        if cos_front < 0.0 && info.two_sided {
-            it.hit.normal = -it.hit.normal;
-            it.shading = -it.shading;
-        }
-        let material = self.material(&info);
-        let frame = self.shading_frame(&it, &info, material);
-        let wi = frame.to_local(wi_world);
+        let (material, frame, wi) = self.shade(&mut it, &info, wi_world);
         let n_l = settings.emitter_samples as f32;
         let n_b = settings.bsdf_samples as f32;
         if !material.is_delta() {

@@ -193,23 +193,20 @@ impl RenderGeometry {
                     } else {
                         [base + a, base + b, base + c]
                     };
-                    let tri = g.indices.len() as u32;
                     g.indices.push(idx);
                     g.tri_shape.push(si);
                     if emission.is_some() {
-                        let [p, q, r] = tris[t];
-                        area_sum = push_light(&mut g, tri, [p, q, r], area_sum);
+                        area_sum = push_light(&mut g, tris[t], area_sum);
                     }
                 }
             } else {
                 for [a, b, c] in tris {
                     let base = g.positions.len() as u32;
                     g.positions.extend([a, b, c]);
-                    let tri = g.indices.len() as u32;
                     g.indices.push([base, base + 1, base + 2]);
                     g.tri_shape.push(si);
                     if emission.is_some() {
-                        area_sum = push_light(&mut g, tri, [a, b, c], area_sum);
+                        area_sum = push_light(&mut g, [a, b, c], area_sum);
                     }
                 }
             }
@@ -325,7 +322,7 @@ pub(crate) struct LightTriangle {
 const SMALL_SCENE_TRIANGLES: usize = 1024;
 
 /// Adds the triangle with corners `p` to the light triangles, returning the new running area.
-fn push_light(g: &mut RenderGeometry, _tri: u32, [a, b, c]: [Point3; 3], sum: f64) -> f64 {
+fn push_light(g: &mut RenderGeometry, [a, b, c]: [Point3; 3], sum: f64) -> f64 {
     let cross = (b - a).cross(c - a);
     let area = 0.5 * f64::from(cross.length());
     if let (true, Some(n)) = (area > 0.0 && area.is_finite(), cross.try_normalize()) {

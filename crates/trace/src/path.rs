@@ -171,6 +171,25 @@ impl Tracer<'_> {
         Frame::from_normal(it.shading)
     }
 
+    /// What shading at `it` needs, seen from the unit direction `wi_world` (towards the
+    /// previous vertex): the material, the shading frame and `wi` in it. The back of a
+    /// two-sided shape is turned to face `wi_world` first.
+    #[inline]
+    pub(crate) fn shade(
+        &self,
+        it: &mut Interaction,
+        info: &ShapeInfo,
+        wi_world: Vector3,
+    ) -> (&Material, Frame, Vector3) {
+        if info.two_sided && wi_world.dot_normal(it.hit.normal) < 0.0 {
+            it.hit.normal = -it.hit.normal;
+            it.shading = -it.shading;
+        }
+        let material = self.material(info);
+        let frame = self.shading_frame(it, info, material);
+        (material, frame, frame.to_local(wi_world))
+    }
+
     /// The shape's information.
     pub(crate) fn shape(&self, shape: u32) -> &ShapeInfo {
         &self.geometry.shapes[shape as usize]
@@ -230,13 +249,7 @@ impl Tracer<'_> {
             if segments >= settings.max_depth {
                 break;
             }
-            if cos_front < 0.0 && info.two_sided {
-                it.hit.normal = -it.hit.normal;
-                it.shading = -it.shading;
-            }
-            let material = self.material(&info);
-            let frame = self.shading_frame(&it, &info, material);
-            let wi = frame.to_local(wi_world);
+            let (material, frame, wi) = self.shade(&mut it, &info, wi_world);
             // 3. Emitter sampling (useless at a Dirac delta).
             let u_pick = rng.uniform_f32();
             let u_point = rng.uniform_2d();

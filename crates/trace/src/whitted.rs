@@ -54,13 +54,8 @@ impl Tracer<'_> {
         if depth >= max_depth {
             return result;
         }
-        if cos_front < 0.0 && info.two_sided {
-            it.hit.normal = -it.hit.normal;
-            it.shading = -it.shading;
-        }
-        let material = *self.material(&info);
-        let frame = self.shading_frame(&it, &info, &material);
-        let wi = frame.to_local(wi_world);
+        let (material, frame, wi) = self.shade(&mut it, &info, wi_world);
+        let material = *material;
         // Direct light from every emitter, one shadow ray each.
         if !material.is_delta() {
             for e in 0..g.emitters.len() {
