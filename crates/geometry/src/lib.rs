@@ -65,7 +65,8 @@ pub mod weld;
 
 pub use halfedge::{HalfEdgeError, HalfEdgeMesh};
 pub use mesh::{
-    Attribute, FaceRange, MeshError, PolyMesh, PolyMeshParts, TriMesh, MAX_ELEMENTS, NO_INDEX,
+    Attribute, EdgeSharpness, FaceRange, MeshError, PolyMesh, PolyMeshParts, TriMesh,
+    VertexSharpness, MAX_ELEMENTS, NO_INDEX,
 };
 pub use normals::{vertex_normals, NormalWeighting};
 pub use topology::{analyze, MeshReport};

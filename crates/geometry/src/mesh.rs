@@ -56,6 +56,29 @@ pub struct FaceRange {
     pub start: u32,
 }
 
+/// An edge's crease sharpness, for subdivision (OBJ `t crease`, as in OpenSubdiv's shapes).
+///
+/// The edge runs between two positions, in either order. Sharpness 0 is smooth; an edge of
+/// sharpness `s ≥ 1` follows the sharp (boundary) rules for `⌊s⌋` levels, and a fractional
+/// part blends sharp and smooth rules; `f32::INFINITY` is sharp at every level.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct EdgeSharpness {
+    /// The edge's two position indices (distinct).
+    pub vertices: [u32; 2],
+    /// Its sharpness: at least 0, and not NaN (infinity allowed).
+    pub sharpness: f32,
+}
+
+/// A vertex's corner sharpness, for subdivision (OBJ `t corner`): a corner of sharpness
+/// `s ≥ 1` stays where it is for `⌊s⌋` levels.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct VertexSharpness {
+    /// The position index.
+    pub vertex: u32,
+    /// Its sharpness: at least 0, and not NaN (infinity allowed).
+    pub sharpness: f32,
+}
+
 /// Where the values of a per-corner attribute (texture coordinates, normals) live.
 #[derive(Clone, Debug, PartialEq, Default)]
 pub enum Attribute<T> {
@@ -177,6 +200,10 @@ pub struct PolyMeshParts {
     pub materials: Vec<FaceRange>,
     /// Material libraries named by `mtllib`, in file order.
     pub material_libs: Vec<String>,
+    /// Crease sharpness of edges (OBJ `t crease`), for subdivision.
+    pub edge_sharpness: Vec<EdgeSharpness>,
+    /// Corner sharpness of vertices (OBJ `t corner`), for subdivision.
+    pub vertex_sharpness: Vec<VertexSharpness>,
 }
 
 impl Default for PolyMeshParts {
@@ -198,6 +225,8 @@ impl Default for PolyMeshParts {
             smoothing_groups: Vec::new(),
             materials: Vec::new(),
             material_libs: Vec::new(),
+            edge_sharpness: Vec::new(),
+            vertex_sharpness: Vec::new(),
         }
     }
 }
@@ -271,7 +300,7 @@ pub enum MeshError {
          start at 0)"
     )]
     IndexOutOfRange {
-        /// What holds the index: "face", "line" or "point".
+        /// What holds the index: "face", "line", "point", "crease" or "corner".
         element: &'static str,
         /// Which one (0-based).
         item: usize,
@@ -615,6 +644,18 @@ impl PolyMesh {
         &self.p.material_libs
     }
 
+    /// Crease sharpness of edges (OBJ `t crease`), for subdivision.
+    #[must_use]
+    pub fn edge_sharpness(&self) -> &[EdgeSharpness] {
+        &self.p.edge_sharpness
+    }
+
+    /// Corner sharpness of vertices (OBJ `t corner`), for subdivision.
+    #[must_use]
+    pub fn vertex_sharpness(&self) -> &[VertexSharpness] {
+        &self.p.vertex_sharpness
+    }
+
     /// The four kinds of face ranges with their OBJ keywords, in the order OBJ writes them.
     #[must_use]
     pub fn face_range_lists(&self) -> [(&'static str, &[FaceRange]); 4] {
@@ -721,6 +762,26 @@ fn validate(p: &PolyMeshParts) -> Result<(), MeshError> {
     if let Some(i) = p.points.iter().position(|&v| v as usize >= nv) {
         return Err(out_of_range("point", i, "vertex", p.points[i], nv));
     }
+    for (i, e) in p.edge_sharpness.iter().enumerate() {
+        let [a, b] = e.vertices;
+        for v in [a, b] {
+            if v as usize >= nv {
+                return Err(out_of_range("crease", i, "vertex", v, nv));
+            }
+        }
+        if a == b {
+            return Err(MeshError::Inconsistent(format!(
+                "crease {i} joins vertex {a} to itself"
+            )));
+        }
+        check_sharpness("crease", i, e.sharpness)?;
+    }
+    for (i, c) in p.vertex_sharpness.iter().enumerate() {
+        if c.vertex as usize >= nv {
+            return Err(out_of_range("corner", i, "vertex", c.vertex, nv));
+        }
+        check_sharpness("corner", i, c.sharpness)?;
+    }
     let nf = p.face_starts.len() - 1;
     for (name, ranges) in [
         ("objects", &p.objects),
@@ -735,6 +796,16 @@ fn validate(p: &PolyMeshParts) -> Result<(), MeshError> {
                 "{name} ranges are not sorted face starts within the {nf} faces"
             )));
         }
+    }
+    Ok(())
+}
+
+/// A sharpness must be at least 0 and not NaN (infinity means sharp at every level).
+fn check_sharpness(what: &str, i: usize, s: f32) -> Result<(), MeshError> {
+    if s.is_nan() || s < 0.0 {
+        return Err(MeshError::Inconsistent(format!(
+            "{what} {i} has sharpness {s}; sharpness must be at least 0"
+        )));
     }
     Ok(())
 }

@@ -135,6 +135,9 @@ pub fn triangulate(mesh: &PolyMesh) -> Result<PolyMesh, MeshError> {
         smoothing_groups: remap(mesh.smoothing_groups()),
         materials: remap(mesh.materials()),
         material_libs: mesh.material_libs().to_vec(),
+        // The polygon edges keep their tags; the new diagonals are smooth.
+        edge_sharpness: mesh.edge_sharpness().to_vec(),
+        vertex_sharpness: mesh.vertex_sharpness().to_vec(),
     };
     Ok(PolyMesh::from_parts_unchecked(parts))
 }

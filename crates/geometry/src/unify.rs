@@ -6,7 +6,10 @@ use std::collections::HashMap;
 
 use luxel_math::{Normal3, Point2};
 
-use crate::mesh::{checked_u32, idx, Attribute, MeshError, PolyMesh, PolyMeshParts, NO_INDEX};
+use crate::mesh::{
+    checked_u32, idx, Attribute, EdgeSharpness, MeshError, PolyMesh, PolyMeshParts,
+    VertexSharpness, NO_INDEX,
+};
 
 /// True when `mesh` already has the form [`unify_corner_attributes`] returns: its uvs and its
 /// normals are each [`Attribute::None`] or [`Attribute::PerVertex`].
@@ -37,6 +40,8 @@ pub fn corner_attributes_are_unified(mesh: &PolyMesh) -> bool {
 ///   positions, stay valid and are copied unchanged.
 /// * Faces keep their order and sizes; object, group, smoothing-group and material ranges
 ///   and material libraries are copied.
+/// * Crease tags hold on every face edge between copies of their two positions, corner tags
+///   on every copy of their vertex.
 ///
 /// If `mesh` is already unified (see [`corner_attributes_are_unified`]), this is a clone.
 /// Takes expected linear time (the seam table is a hash map with std's randomly keyed hasher).
@@ -93,10 +98,13 @@ pub fn unify_corner_attributes(mesh: &PolyMesh) -> Result<PolyMesh, MeshError> {
         corners.push(v);
     }
 
+    let (edge_sharpness, vertex_sharpness) = split_sharpness(mesh, &source, &corners);
     fn gather<T: Copy>(source: &[u32], values: &[T]) -> Vec<T> {
         source.iter().map(|&p| values[p as usize]).collect()
     }
     let parts = PolyMeshParts {
+        edge_sharpness,
+        vertex_sharpness,
         positions: gather(&source, mesh.positions()),
         weights: mesh.weights().map(|w| gather(&source, w)),
         colors: mesh.colors().map(|c| gather(&source, c)),
@@ -107,6 +115,57 @@ pub fn unify_corner_attributes(mesh: &PolyMesh) -> Result<PolyMesh, MeshError> {
         ..mesh.clone().into_parts()
     };
     Ok(PolyMesh::from_parts_unchecked(parts))
+}
+
+/// The sharpness tags of `mesh` for the split vertices: each face edge between copies of a
+/// creased edge's two positions keeps its sharpness, and every copy of a corner vertex keeps
+/// the corner's.
+fn split_sharpness(
+    mesh: &PolyMesh,
+    source: &[u32],
+    corners: &[u32],
+) -> (Vec<EdgeSharpness>, Vec<VertexSharpness>) {
+    if mesh.edge_sharpness().is_empty() && mesh.vertex_sharpness().is_empty() {
+        return (Vec::new(), Vec::new());
+    }
+    let key = |a: u32, b: u32| (a.min(b), a.max(b));
+    let creased: HashMap<(u32, u32), f32> = mesh
+        .edge_sharpness()
+        .iter()
+        .map(|e| (key(e.vertices[0], e.vertices[1]), e.sharpness))
+        .collect();
+    let mut edges = Vec::new();
+    let mut seen = std::collections::HashSet::new();
+    for f in 0..mesh.num_faces() {
+        let r = mesh.face_corners(f);
+        let n = r.len();
+        for k in 0..n {
+            let (a, b) = (corners[r.start + k], corners[r.start + (k + 1) % n]);
+            let (sa, sb) = (source[a as usize], source[b as usize]);
+            if let Some(&sharpness) = creased.get(&key(sa, sb)) {
+                if seen.insert(key(a, b)) {
+                    edges.push(EdgeSharpness {
+                        vertices: [a, b],
+                        sharpness,
+                    });
+                }
+            }
+        }
+    }
+    let corner_of: HashMap<u32, f32> = mesh
+        .vertex_sharpness()
+        .iter()
+        .map(|c| (c.vertex, c.sharpness))
+        .collect();
+    let vertices = (0..source.len())
+        .filter_map(|v| {
+            corner_of.get(&source[v]).map(|&sharpness| VertexSharpness {
+                vertex: idx(v),
+                sharpness,
+            })
+        })
+        .collect();
+    (edges, vertices)
 }
 
 /// The per-vertex values of an attribute: `values[index_of[v]]`, or `default` where a vertex

@@ -58,7 +58,10 @@ use std::hash::{BuildHasherDefault, Hasher};
 
 use luxel_math::Point3;
 
-use crate::mesh::{idx, remap_ranges, Attribute, FaceRange, PolyMesh, PolyMeshParts, MAX_ELEMENTS};
+use crate::mesh::{
+    idx, remap_ranges, Attribute, EdgeSharpness, FaceRange, PolyMesh, PolyMeshParts,
+    VertexSharpness, MAX_ELEMENTS,
+};
 
 /// Why [`weld`] refused to run.
 #[derive(Clone, Debug, PartialEq, thiserror::Error)]
@@ -175,6 +178,24 @@ pub fn weld(mesh: &PolyMesh, eps: f32) -> Result<PolyMesh, WeldError> {
     out.groups = remap(mesh.groups());
     out.smoothing_groups = remap(mesh.smoothing_groups());
     out.materials = remap(mesh.materials());
+    // Sharpness tags follow their vertices; a crease whose ends merge is dropped.
+    out.edge_sharpness = mesh
+        .edge_sharpness()
+        .iter()
+        .map(|e| EdgeSharpness {
+            vertices: e.vertices.map(|v| new_index[v as usize]),
+            ..*e
+        })
+        .filter(|e| e.vertices[0] != e.vertices[1])
+        .collect();
+    out.vertex_sharpness = mesh
+        .vertex_sharpness()
+        .iter()
+        .map(|c| VertexSharpness {
+            vertex: new_index[c.vertex as usize],
+            ..*c
+        })
+        .collect();
     out.uvs = join_attribute(mesh.uvs(), uv_values, uv_indices);
     out.normals = join_attribute(mesh.normals(), normal_values, normal_indices);
 

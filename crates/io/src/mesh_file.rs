@@ -633,6 +633,16 @@ pub fn unsupported_by(mesh: &PolyMesh, format: MeshFormat) -> Vec<String> {
             if mesh.weights().is_some() {
                 out.push("vertex weights (w)".into());
             }
+            out.extend(count(
+                mesh.edge_sharpness().len(),
+                "crease tag (t crease)",
+                "crease tags (t crease)",
+            ));
+            out.extend(count(
+                mesh.vertex_sharpness().len(),
+                "corner tag (t corner)",
+                "corner tags (t corner)",
+            ));
         }
         MeshFormat::Obj => {
             if mesh.weights().is_some() && mesh.colors().is_some() {

@@ -1,7 +1,7 @@
 //! OBJ reader tests: every statement form, relative indices, chunked parallel parsing, errors
 //! with their places, and agreement with the tobj crate on the shared corpus.
 
-use luxel_geometry::{Attribute, FaceRange, PolyMesh, NO_INDEX};
+use luxel_geometry::{Attribute, EdgeSharpness, FaceRange, PolyMesh, VertexSharpness, NO_INDEX};
 use luxel_io::obj::{read_obj, read_obj_with, write_obj, ObjError, ObjReadOptions};
 use luxel_io::Location;
 use luxel_math::{Normal3, Point2, Point3, Rgb};
@@ -40,7 +40,9 @@ fn first_difference(a: &PolyMesh, b: &PolyMesh) -> Option<String> {
         groups,
         smoothing_groups,
         materials,
-        material_libs
+        material_libs,
+        edge_sharpness,
+        vertex_sharpness
     );
     None
 }
@@ -404,4 +406,77 @@ fn nul_in_a_name_is_a_binary_file_anywhere() {
     );
     let e = err(&src.replace("g a\0b", "mtllib a\0.mtl"));
     assert!(e.to_string().starts_with("8004:9: found a NUL byte"), "{e}");
+}
+
+/// OpenSubdiv's tags: creases on vertex pairs and corners on vertices (0-based), one
+/// sharpness for all or one each, across chunks; other tags warn; errors name the place.
+#[test]
+fn crease_and_corner_tags() {
+    let src = "v 0 0 0\nv 1 0 0\nv 1 1 0\nv 0 1 0\nf 1 2 3 4\n\
+               t crease 2/1 0 1 2.5\nt crease 4/2 1 2 2 3 1 inf\nt corner 2/1 0 3 3\n\
+               t interpolateboundary 1/0 2\n";
+    let d = read_obj(src.as_bytes()).unwrap();
+    let e = |a, b, s| EdgeSharpness {
+        vertices: [a, b],
+        sharpness: s,
+    };
+    assert_eq!(
+        d.mesh.edge_sharpness(),
+        &[e(0, 1, 2.5), e(1, 2, 1.0), e(2, 3, f32::INFINITY)]
+    );
+    let c = |v| VertexSharpness {
+        vertex: v,
+        sharpness: 3.0,
+    };
+    assert_eq!(d.mesh.vertex_sharpness(), &[c(0), c(3)]);
+    assert_eq!(d.warning_count, 1);
+    assert!(d.warnings[0]
+        .to_string()
+        .contains("tag 'interpolateboundary' skipped"));
+    // Written 0-based and read back the same, infinity included.
+    let mut out = Vec::new();
+    write_obj(&d.mesh, &mut out).unwrap();
+    assert_same(&read_obj(&out).unwrap().mesh, &d.mesh, "tags round trip");
+    // Tags in a later chunk are absolute indices too.
+    let mut big = tricky_obj(3000);
+    big.push_str("t crease 2/1 0 1 1\n");
+    let opts = ObjReadOptions {
+        chunk_size: 4096,
+        ..ObjReadOptions::default()
+    };
+    let m = read_obj_with(big.as_bytes(), &opts).unwrap().mesh;
+    assert_eq!(m.edge_sharpness(), &[e(0, 1, 1.0)]);
+
+    let base = "v 0 0 0\nv 1 0 0\nv 0 1 0\nf 1 2 3\n";
+    for (tag, want) in [
+        ("t crease 2/1 0 3 1", "5:16: tag vertex 3 is out of range"),
+        (
+            "t crease 3/1 0 1 2 1",
+            "5:10: a 'crease' tag needs vertex pairs",
+        ),
+        (
+            "t crease 2/1 1 1 1",
+            "5:14: a crease joins vertex 1 to itself",
+        ),
+        ("t crease 2/1 0 1 -1", "5:18: expected a sharpness"),
+        ("t crease 2/1 0 1 nan", "5:18: expected a sharpness"),
+        (
+            "t crease 2/2 0 1 1 1",
+            "5:10: a 'crease' tag with 1 edges needs 1",
+        ),
+        ("t crease 2/1 0 1", "5:17: expected 1 sharpness values"),
+        (
+            "t crease 2/1 0 1 1 7",
+            "5:20: the 'crease' tag has more arguments",
+        ),
+        ("t crease x/1 0 1 1", "5:10: expected the argument counts"),
+        (
+            "t corner 1/1 -1 1",
+            "5:14: expected a vertex index (0-based",
+        ),
+        ("t", "5:2: expected a tag name"),
+    ] {
+        let e = err(&format!("{base}{tag}\n"));
+        assert!(e.to_string().starts_with(want), "{tag}: {e}");
+    }
 }

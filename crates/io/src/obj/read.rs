@@ -10,7 +10,10 @@ use crate::error::Location;
 use crate::text::{
     is_ws, parse_f32, parse_i64, scan_f32, split_token, strip_bom, token_end, trim_ws,
 };
-use luxel_geometry::{Attribute, FaceRange, MeshError, PolyMesh, PolyMeshParts, NO_INDEX};
+use luxel_geometry::{
+    Attribute, EdgeSharpness, FaceRange, MeshError, PolyMesh, PolyMeshParts, VertexSharpness,
+    NO_INDEX,
+};
 use luxel_math::{Normal3, Point2, Point3, Rgb};
 use rayon::prelude::*;
 
@@ -62,8 +65,11 @@ pub fn read_obj(bytes: &[u8]) -> Result<ObjData, ObjError> {
 /// of any size, `l`, `p`, `o`, `g`, `s`, `usemtl`, `mtllib`, `#` comments, blank lines, CRLF,
 /// tabs, a comment right after a value (`v 1 2 3#c`), a UTF-8 byte-order mark before the
 /// first statement (places are then counted from the byte after it), and a trailing backslash
-/// that continues a statement on the next line. Any other statement is skipped with a
-/// warning.
+/// that continues a statement on the next line. Subdivision tags as OpenSubdiv's shape files
+/// write them: `t crease 2/1 a b s` (the edge between 0-based vertices `a` and `b` has
+/// sharpness `s`; several pairs may follow, with one sharpness for all or one each) and
+/// `t corner 1/1 v s` (likewise); other tags are skipped with a warning. Any other statement
+/// is skipped with a warning.
 ///
 /// # Errors
 /// An empty file, a binary file, a malformed number, a face with fewer than 3 corners, an
@@ -203,6 +209,10 @@ struct Chunk {
     smoothing_groups: Vec<FaceRange>,
     materials: Vec<FaceRange>,
     material_libs: Vec<String>,
+    /// Sharpness tags (`t crease`, `t corner`) with the byte offset of their statement; their
+    /// vertex indices are absolute, checked once the merge knows the vertex count.
+    edge_sharpness: Vec<(EdgeSharpness, [usize; 2])>,
+    vertex_sharpness: Vec<(VertexSharpness, usize)>,
     fixups: Vec<Fixup>,
     /// (byte offset, message) of skipped statements.
     warnings: Vec<(usize, String)>,
@@ -414,6 +424,7 @@ fn parse_statement(
         b"g" => push_range(&mut c.groups, rest, &c.face_starts, &off)?,
         b"s" => push_range(&mut c.smoothing_groups, rest, &c.face_starts, &off)?,
         b"usemtl" => push_range(&mut c.materials, rest, &c.face_starts, &off)?,
+        b"t" => parse_tag(c, rest, &off)?,
         b"mtllib" => {
             let mut r = strip_comment(rest);
             loop {
@@ -581,6 +592,180 @@ fn local_u32(n: usize, offset: usize) -> Result<u32, At> {
 }
 
 /// Drops a trailing `# comment`.
+/// The most integers one `t` statement may carry (a tag lists vertex pairs or vertices).
+const MAX_TAG_INTS: usize = 1 << 20;
+
+/// Parses a tag statement, `t name nint/nfloat[/nstring] ints... floats... strings...`, as
+/// OpenSubdiv's shape files write them. `crease` (vertex pairs, one sharpness for all or one
+/// per pair) and `corner` (vertices, likewise) become sharpness tags; other tags are skipped
+/// with a warning. Vertex indices are 0-based, as in OpenSubdiv.
+fn parse_tag(c: &mut Chunk, rest: &[u8], off: &dyn Fn(&[u8]) -> usize) -> Result<(), At> {
+    let rest = strip_comment(rest);
+    let (name, after) = split_token(rest);
+    if name.is_empty() {
+        return Err(at(off(rest), "expected a tag name after 't'".into()));
+    }
+    let (is_crease, is_corner) = (name == b"crease", name == b"corner");
+    if !is_crease && !is_corner {
+        c.warning_count += 1;
+        if c.warnings.len() < MAX_WARNINGS {
+            c.warnings.push((
+                off(name),
+                format!(
+                    "tag '{}' skipped (luxel reads the tags 'crease' and 'corner')",
+                    shown(name)
+                ),
+            ));
+        }
+        return Ok(());
+    }
+    let (counts, mut r) = split_token(after);
+    let bad_counts = || {
+        at(
+            off(if counts.is_empty() { after } else { counts }),
+            format!(
+                "expected the argument counts 'nint/nfloat[/nstring]' after 't {}', found '{}'",
+                shown(name),
+                shown(counts)
+            ),
+        )
+    };
+    let mut parts = counts.split(|&b| b == b'/');
+    let mut count = || -> Result<usize, At> {
+        parts
+            .next()
+            .and_then(parse_i64)
+            .and_then(|n| usize::try_from(n).ok())
+            .ok_or_else(bad_counts)
+    };
+    let (ni, nf) = (count()?, count()?);
+    let ns = if counts.iter().filter(|&&b| b == b'/').count() == 2 {
+        count()?
+    } else {
+        0
+    };
+    if counts.iter().filter(|&&b| b == b'/').count() > 2 {
+        return Err(bad_counts());
+    }
+    let per = if is_crease { 2 } else { 1 };
+    let items = ni / per;
+    if ni == 0 || ni % per != 0 || ni > MAX_TAG_INTS {
+        return Err(at(
+            off(counts),
+            format!(
+                "a '{}' tag needs {} (at most {MAX_TAG_INTS} integers), found {ni} integers",
+                shown(name),
+                if is_crease {
+                    "vertex pairs: an even number of integers"
+                } else {
+                    "at least one vertex"
+                }
+            ),
+        ));
+    }
+    if nf != 1 && nf != items {
+        return Err(at(
+            off(counts),
+            format!(
+                "a '{}' tag with {items} {} needs 1 sharpness or {items}, found {nf}",
+                shown(name),
+                if is_crease { "edges" } else { "vertices" }
+            ),
+        ));
+    }
+    let mut ints = Vec::with_capacity(ni);
+    for _ in 0..ni {
+        let (tok, a) = split_token(r);
+        if tok.is_empty() {
+            return Err(at(
+                off(r),
+                format!("expected {ni} vertex indices in the '{}' tag", shown(name)),
+            ));
+        }
+        let v = parse_i64(tok)
+            .and_then(|v| u32::try_from(v).ok())
+            .filter(|&v| v != NO_INDEX)
+            .ok_or_else(|| {
+                at(
+                    off(tok),
+                    format!(
+                        "expected a vertex index (0-based, as in OpenSubdiv), found '{}'",
+                        shown(tok)
+                    ),
+                )
+            })?;
+        ints.push((v, off(tok)));
+        r = a;
+    }
+    let mut sharp = Vec::with_capacity(nf);
+    for _ in 0..nf {
+        let (tok, a) = split_token(r);
+        if tok.is_empty() {
+            return Err(at(
+                off(r),
+                format!(
+                    "expected {nf} sharpness values in the '{}' tag",
+                    shown(name)
+                ),
+            ));
+        }
+        // `inf` is allowed: sharp at every level.
+        let s = parse_f32(tok).filter(|s| *s >= 0.0).ok_or_else(|| {
+            at(
+                off(tok),
+                format!(
+                    "expected a sharpness (a number at least 0, or inf), found '{}'",
+                    shown(tok)
+                ),
+            )
+        })?;
+        sharp.push(s);
+        r = a;
+    }
+    for _ in 0..ns {
+        let (tok, a) = split_token(r);
+        if tok.is_empty() {
+            return Err(at(off(r), format!("expected {ns} strings in the tag")));
+        }
+        r = a;
+    }
+    let (extra, _) = split_token(r);
+    if !extra.is_empty() {
+        return Err(at(
+            off(extra),
+            format!(
+                "the '{}' tag has more arguments than its counts '{}' say",
+                shown(name),
+                shown(counts)
+            ),
+        ));
+    }
+    for i in 0..items {
+        let sharpness = sharp[if nf == 1 { 0 } else { i }];
+        if is_crease {
+            let ((a, oa), (b, ob)) = (ints[2 * i], ints[2 * i + 1]);
+            if a == b {
+                return Err(at(
+                    oa,
+                    format!("a crease joins vertex {a} to itself; it needs two vertices"),
+                ));
+            }
+            c.edge_sharpness.push((
+                EdgeSharpness {
+                    vertices: [a, b],
+                    sharpness,
+                },
+                [oa, ob],
+            ));
+        } else {
+            let (vertex, o) = ints[i];
+            c.vertex_sharpness
+                .push((VertexSharpness { vertex, sharpness }, o));
+        }
+    }
+    Ok(())
+}
+
 fn strip_comment(s: &[u8]) -> &[u8] {
     memchr::memchr(b'#', s).map_or(s, |p| &s[..p])
 }
@@ -876,6 +1061,7 @@ fn merge(
     }
     let mut warnings_raw = Vec::new();
     let mut warning_count = 0;
+    let mut tags = (Vec::new(), Vec::new());
     let multi = chunks.len() > 1;
     for mut c in chunks {
         // Offsets of this chunk's elements in the merged arrays.
@@ -985,9 +1171,35 @@ fn merge(
             }
         }
         mesh.material_libs.append(&mut c.material_libs);
+        tags.0.append(&mut c.edge_sharpness);
+        tags.1.append(&mut c.vertex_sharpness);
         warning_count += c.warning_count;
         warnings_raw.append(&mut c.warnings);
     }
+    // Tag indices are absolute: check them against all the vertices.
+    let nv = mesh.positions.len();
+    let check = |v: u32, o: usize| {
+        if (v as usize) < nv {
+            Ok(())
+        } else {
+            Err(ObjError::Syntax {
+                at: Location::of_offset(bytes, o),
+                message: format!(
+                    "tag vertex {v} is out of range: the file has {nv} vertices (tag \
+                     indices start at 0)"
+                ),
+            })
+        }
+    };
+    for (e, o) in &tags.0 {
+        check(e.vertices[0], o[0])?;
+        check(e.vertices[1], o[1])?;
+    }
+    for (t, o) in &tags.1 {
+        check(t.vertex, *o)?;
+    }
+    mesh.edge_sharpness = tags.0.into_iter().map(|(e, _)| e).collect();
+    mesh.vertex_sharpness = tags.1.into_iter().map(|(t, _)| t).collect();
     let nc = mesh.corner_positions.len();
     mesh.uvs = per_corner_attribute(uvs, corner_uvs, any_cuv, nc);
     mesh.normals = per_corner_attribute(normals, corner_normals, any_cn, nc);

@@ -120,7 +120,7 @@ fn check_name(
 /// gives the same bits. Per-vertex uvs and normals are written one per position and indexed
 /// like the positions; per-corner ones as they are indexed. Face ranges become `o`, `g`, `s`
 /// and `usemtl` statements before the face they start at, in that order; polylines and points
-/// follow the faces.
+/// follow the faces, then the subdivision tags (`t crease`, `t corner`, 0-based).
 ///
 /// OBJ stores a weight (`v x y z w`) or a colour with optional alpha (`v x y z r g b [a]`) per
 /// vertex, not both and not an alpha alone: weights are not written when the mesh has
@@ -215,6 +215,14 @@ pub fn write_obj<W: Write>(mesh: &PolyMesh, out: W) -> Result<(), ObjWriteError>
             w.write_all(buf.format(v))?;
         }
         w.write_all(b"\n")?;
+    }
+    // Subdivision tags, 0-based as OpenSubdiv's shape files write them.
+    for e in mesh.edge_sharpness() {
+        let [a, b] = e.vertices;
+        writeln!(w, "t crease 2/1 {a} {b} {}", e.sharpness)?;
+    }
+    for c in mesh.vertex_sharpness() {
+        writeln!(w, "t corner 1/1 {} {}", c.vertex, c.sharpness)?;
     }
     w.flush()?;
     Ok(())
