@@ -8,6 +8,7 @@
 mod info;
 mod raycast;
 mod render;
+mod subdivide;
 
 use anyhow::bail;
 use clap::{Args, Parser, Subcommand, ValueEnum};
@@ -94,6 +95,11 @@ enum MeshCommand {
         after_help = "Examples:\n  luxel mesh convert bunny.obj bunny.ply\n  luxel mesh convert teapot.obj teapot-welded.obj --weld 1e-5 --triangulate\n  luxel mesh convert cube.ply - --to obj > cube.obj"
     )]
     Convert(ConvertArgs),
+    /// Subdivide a mesh: Loop (triangles) or Catmull-Clark (any polygons).
+    #[command(
+        after_help = "Examples:\n  luxel mesh subdivide bunny.obj bunny-loop3.obj --levels 3\n  luxel mesh subdivide spot-quads.obj spot-cc.obj --scheme catmull-clark --levels 2\n  luxel mesh subdivide fandisk.obj fandisk-sharp.ply --crease-angle 40 --weights loop"
+    )]
+    Subdivide(subdivide::SubdivideArgs),
 }
 
 #[derive(Args, Debug)]
@@ -140,7 +146,7 @@ struct ConvertArgs {
 }
 
 #[derive(Clone, Copy, Debug, ValueEnum)]
-enum FormatArg {
+pub(crate) enum FormatArg {
     Obj,
     Ply,
 }
@@ -312,6 +318,9 @@ fn run(cli: &Cli) -> anyhow::Result<()> {
             Ok(())
         }
         Command::Mesh(MeshCommand::Convert(a)) => convert(a, &read(a.from), cli.quiet),
+        Command::Mesh(MeshCommand::Subdivide(a)) => {
+            subdivide::subdivide(a, &read(a.from), cli.quiet)
+        }
         Command::Raycast(a) => raycast::raycast(a, &read(None), cli.quiet),
         Command::Render(a) => render::render(a, cli.quiet),
         Command::Img(ImgCommand::Diff(a)) => render::diff(a),
@@ -342,14 +351,14 @@ fn is_stdio(p: &Path) -> bool {
     p.as_os_str() == "-"
 }
 
-fn warn(quiet: bool, message: &str) {
+pub(crate) fn warn(quiet: bool, message: &str) {
     if !quiet {
         let _ = writeln!(io::stderr().lock(), "warning: {message}");
     }
 }
 
 /// Reads a mesh from a path or stdin, printing its warnings to stderr.
-fn load(
+pub(crate) fn load(
     path: &Path,
     options: &MeshReadOptions,
     quiet: bool,
@@ -388,28 +397,67 @@ fn load(
     Ok((name, file))
 }
 
-fn convert(a: &ConvertArgs, read: &MeshReadOptions, quiet: bool) -> anyhow::Result<()> {
-    // Validate everything about the output before reading the input.
-    let out_format: MeshFormat = match (a.to, is_stdio(&a.output)) {
+/// The format and display name of an output mesh path (or `-` with `--to`), checked before
+/// any work.
+pub(crate) fn output_target(
+    output: &Path,
+    to: Option<FormatArg>,
+) -> anyhow::Result<(MeshFormat, String)> {
+    let format: MeshFormat = match (to, is_stdio(output)) {
         (Some(f), _) => f.into(),
         (None, true) => bail!(usage(
             "writing to standard output needs --to obj or --to ply"
         )),
-        (None, false) => MeshFormat::from_path(&a.output).ok_or_else(|| {
+        (None, false) => MeshFormat::from_path(output).ok_or_else(|| {
             usage(format!(
                 "{}: unknown output format: use a .obj or .ply extension, or --to",
-                a.output.display()
+                output.display()
             ))
         })?,
     };
-    let out_name = if is_stdio(&a.output) {
-        "<stdout>".to_string()
-    } else {
-        a.output.display().to_string()
-    };
-    if !is_stdio(&a.output) {
-        check_output_folder(&a.output)?;
+    if is_stdio(output) {
+        return Ok((format, "<stdout>".to_string()));
     }
+    check_output_folder(output)?;
+    Ok((format, output.display().to_string()))
+}
+
+/// Writes `mesh` to `output` (atomically for a file) or standard output, warning about what
+/// the format cannot hold.
+pub(crate) fn write_output(
+    mesh: &PolyMesh,
+    output: &Path,
+    (format, name): &(MeshFormat, String),
+    options: &MeshWriteOptions,
+    quiet: bool,
+) -> anyhow::Result<()> {
+    if *format == MeshFormat::Obj {
+        luxel_io::obj::check_obj_names(mesh).map_err(|e| anyhow::anyhow!("{name}: {e}"))?;
+    }
+    let lost = luxel_io::unsupported_by(mesh, *format);
+    if !lost.is_empty() {
+        warn(
+            quiet,
+            &format!(
+                "{name}: {} has no place for {}; they are not written",
+                format.name(),
+                lost.join(", ")
+            ),
+        );
+    }
+    if is_stdio(output) {
+        let mut out = Stdout::new();
+        luxel_io::encode_mesh(&mut out, mesh, *format, options)?;
+        out.flush()?;
+    } else {
+        luxel_io::write_mesh(output, mesh, *format, options)?;
+    }
+    Ok(())
+}
+
+fn convert(a: &ConvertArgs, read: &MeshReadOptions, quiet: bool) -> anyhow::Result<()> {
+    // Validate everything about the output before reading the input.
+    let target = output_target(&a.output, a.to)?;
     let (_, file) = load(&a.input, read, quiet)?;
     let mut mesh: PolyMesh = file.mesh;
     if let Some(eps) = a.weld {
@@ -417,20 +465,6 @@ fn convert(a: &ConvertArgs, read: &MeshReadOptions, quiet: bool) -> anyhow::Resu
     }
     if a.triangulate {
         mesh = luxel_geometry::triangulate::triangulate(&mesh)?;
-    }
-    if out_format == MeshFormat::Obj {
-        luxel_io::obj::check_obj_names(&mesh).map_err(|e| anyhow::anyhow!("{out_name}: {e}"))?;
-    }
-    let lost = luxel_io::unsupported_by(&mesh, out_format);
-    if !lost.is_empty() {
-        warn(
-            quiet,
-            &format!(
-                "{out_name}: {} has no place for {}; they are not written",
-                out_format.name(),
-                lost.join(", ")
-            ),
-        );
     }
     let options = MeshWriteOptions {
         ply: PlyWriteOptions {
@@ -446,12 +480,5 @@ fn convert(a: &ConvertArgs, read: &MeshReadOptions, quiet: bool) -> anyhow::Resu
             },
         },
     };
-    if is_stdio(&a.output) {
-        let mut out = Stdout::new();
-        luxel_io::encode_mesh(&mut out, &mesh, out_format, &options)?;
-        out.flush()?;
-    } else {
-        luxel_io::write_mesh(&a.output, &mesh, out_format, &options)?;
-    }
-    Ok(())
+    write_output(&mesh, &a.output, &target, &options, quiet)
 }
