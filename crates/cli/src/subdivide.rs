@@ -4,7 +4,6 @@ use std::io::{IsTerminal, Write};
 use std::path::PathBuf;
 use std::time::Instant;
 
-use anyhow::Context;
 use clap::{Args, ValueEnum};
 use luxel_geometry::subdivision::{
     subdivide_with_progress, LoopWeights, Scheme, SubdivisionOptions,
@@ -119,7 +118,7 @@ pub(crate) fn subdivide(
     if show {
         let _ = write!(std::io::stderr(), "\r\x1b[K");
     }
-    let out = result.with_context(|| name.clone())?;
+    let out = result.map_err(|e| anyhow::anyhow!("{name}: {e}"))?;
     let seconds = start.elapsed().as_secs_f64();
     if !out.non_manifold_vertices.is_empty() {
         let shown: Vec<String> = out

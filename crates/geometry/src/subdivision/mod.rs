@@ -33,13 +33,15 @@
 //! then one per edge (then, for Catmull-Clark, one per face).
 //!
 //! **What is refused** (an error naming the face or edge, 0-based): non-manifold edges (more
-//! than two faces), faces that repeat a vertex or have zero area, a face twice, polygons given
+//! than two faces), faces that repeat a vertex, a face twice, polygons given
 //! to Loop, a crease tag on two vertices without an edge between them, and a level whose
 //! output would exceed [`SubdivisionOptions::memory_limit`] or 32-bit indices (the estimate is
 //! made before any work). **What is accepted**: isolated vertices stay where they are;
 //! non-manifold vertices, where separate fans of faces touch, are subdivided fan by fan with
 //! the shared vertex held in place (as OpenSubdiv does); open boundaries; meshes whose faces
-//! disagree in orientation.
+//! disagree in orientation; faces of zero area with distinct corners (collinear corners, as
+//! in `ogre.obj`: the rules need no normal; for the crease angle such a face has none, and
+//! its edges stay smooth).
 //!
 //! **Cost.** Each level takes time linear in the mesh (the edges are found by a counting sort
 //! on their smaller vertex); positions are computed in parallel. The whole runs in `f64`.
@@ -174,7 +176,7 @@ pub enum SubdivisionError {
         /// Its faces.
         faces: Vec<usize>,
     },
-    /// A face repeats a vertex or has no area.
+    /// A face repeats a vertex.
     #[error("face {face} (vertices {}) is degenerate: {reason}", list(vertices))]
     DegenerateFace {
         /// The face (0-based).
@@ -388,7 +390,7 @@ pub fn subdivide_with_progress(
     }
     let mut level = Level::from_mesh(mesh);
     let nv = level.num_vertices();
-    topology::check_faces(&level.face_starts, &level.corners, &positions(&level))?;
+    topology::check_faces(&level.face_starts, &level.corners)?;
     let topo = Topology::build(&level.face_starts, &level.corners, nv)?;
     // The work's size before any of it.
     let est = estimate_from(
@@ -439,6 +441,14 @@ pub fn subdivide_with_progress(
 
     let face_map = FaceMap::new(scheme, &level.face_starts, levels);
     let mut sharpness = level.edge_sharpness(&topo)?;
+    if levels == 0 {
+        return Ok(Subdivision {
+            mesh: mesh.clone(),
+            non_manifold_vertices,
+            isolated_vertices,
+            automatic_creases: 0,
+        });
+    }
     let mut topo = topo;
     for l in 0..levels {
         progress(l + 1);
@@ -544,16 +554,6 @@ fn estimate_from(scheme: Scheme, levels: u32, counts: [usize; 4], level: &Level)
     }
 }
 
-/// The positions of a level, for the input checks.
-fn positions(level: &Level) -> Vec<[f64; 3]> {
-    let d = level.layout.stride;
-    level
-        .data
-        .chunks_exact(d)
-        .map(|r| [r[0], r[1], r[2]])
-        .collect()
-}
-
 /// Tags every interior edge whose faces' normals differ by more than `angle` degrees as
 /// infinitely sharp; returns how many.
 fn tag_crease_angle(level: &mut Level, topo: &Topology, angle: f64) -> usize {
@@ -580,6 +580,7 @@ fn tag_crease_angle(level: &mut Level, topo: &Topology, angle: f64) -> usize {
                 n[1] += (a[2] - b[2]) * (a[0] + b[0]);
                 n[2] += (a[0] - b[0]) * (a[1] + b[1]);
             }
+            // A face without area has no normal: NaN, which never exceeds the angle.
             let l = (n[0] * n[0] + n[1] * n[1] + n[2] * n[2]).sqrt();
             n.map(|x| x / l)
         })

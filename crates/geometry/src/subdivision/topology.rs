@@ -207,19 +207,15 @@ pub(crate) fn face_of(face_starts: &[u32], c: usize) -> usize {
     face_starts.partition_point(|&s| s as usize <= c) - 1
 }
 
-/// Checks that no face repeats a vertex, has zero area, or has the same vertices as an
-/// earlier face. `positions` in f64. O(C log C) for C corners.
+/// Checks that no face repeats a vertex or has the same vertices as an earlier face.
+/// O(C log C) for C corners.
 ///
-/// A face's area is its Newell vector's length over two; it counts as zero when it is at most
-/// 1e-12 of the square of the face's longest edge (a sliver that thin has no usable normal).
+/// Faces with zero area but distinct vertices (collinear corners, as four faces of
+/// `ogre.obj` have) are accepted: the subdivision rules need no face normal.
 ///
 /// # Errors
 /// [`SubdivisionError::DegenerateFace`] or [`SubdivisionError::DuplicateFace`].
-pub(crate) fn check_faces(
-    face_starts: &[u32],
-    corners: &[u32],
-    positions: &[[f64; 3]],
-) -> Result<(), SubdivisionError> {
+pub(crate) fn check_faces(face_starts: &[u32], corners: &[u32]) -> Result<(), SubdivisionError> {
     let nf = face_starts.len() - 1;
     let mut sorted = corners.to_vec();
     for f in 0..nf {
@@ -231,25 +227,6 @@ pub(crate) fn check_faces(
                 face: f,
                 vertices: corners[s..e].to_vec(),
                 reason: format!("it uses vertex {} twice", w[0]),
-            });
-        }
-        let mut n = [0f64; 3];
-        let mut longest = 0f64;
-        for k in s..e {
-            let p = positions[corners[k] as usize];
-            let q = positions[corners[if k + 1 == e { s } else { k + 1 }] as usize];
-            n[0] += (p[1] - q[1]) * (p[2] + q[2]);
-            n[1] += (p[2] - q[2]) * (p[0] + q[0]);
-            n[2] += (p[0] - q[0]) * (p[1] + q[1]);
-            let d = [q[0] - p[0], q[1] - p[1], q[2] - p[2]];
-            longest = longest.max(d[0] * d[0] + d[1] * d[1] + d[2] * d[2]);
-        }
-        let area = 0.5 * (n[0] * n[0] + n[1] * n[1] + n[2] * n[2]).sqrt();
-        if area <= 1e-12 * longest {
-            return Err(SubdivisionError::DegenerateFace {
-                face: f,
-                vertices: corners[s..e].to_vec(),
-                reason: "its area is zero".into(),
             });
         }
     }
