@@ -1,8 +1,8 @@
 //! `luxel mesh subdivide` end to end, and luxel's subdivision against libigl's, Open3D's and
-
-#![allow(clippy::print_stderr)] // the corpus test reports what each mesh was refused for
 //! MeshLab's on the shared meshes (../shared/data/ref), and on every shared mesh for any
 //! level without a panic.
+
+#![allow(clippy::print_stderr)] // the corpus test reports what each mesh was refused for
 
 use std::collections::HashMap;
 use std::path::{Path, PathBuf};

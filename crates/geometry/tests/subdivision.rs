@@ -184,12 +184,15 @@ fn neighbours(m: &PolyMesh) -> Vec<Vec<u32>> {
     nb
 }
 
+/// An edge's vertices and the position of its new point.
+type EdgePoint = ([u32; 2], [f64; 3]);
+
 /// Loop's rules written out directly, for a closed triangle mesh: the positions of the old
 /// vertices and of the point on each edge.
 fn loop_by_hand(
     m: &PolyMesh,
     beta: fn(usize) -> f64,
-) -> (Vec<[f64; 3]>, Vec<([u32; 2], [f64; 3])>) {
+) -> (Vec<[f64; 3]>, Vec<EdgePoint>) {
     let nb = neighbours(m);
     let old = (0..m.num_vertices())
         .map(|v| {
