@@ -1,9 +1,11 @@
 //! Mesh processing on a generated closed mesh (a torus of quads, or its triangulation):
-//! topology analysis, half-edge construction, vertex normals, welding and triangulation.
+//! topology analysis, half-edge construction, vertex normals, welding, triangulation and
+//! subdivision (Loop and Catmull-Clark, three levels).
 //!
 //! Run: `cargo bench -p luxel-geometry --bench mesh_ops`
 
 use criterion::{criterion_group, criterion_main, BenchmarkId, Criterion, Throughput};
+use luxel_geometry::subdivision::{subdivide, Scheme, SubdivisionOptions};
 use luxel_geometry::{
     analyze, triangulate, vertex_normals, weld, HalfEdgeMesh, NormalWeighting, PolyMesh,
 };
@@ -54,6 +56,32 @@ fn bench(c: &mut Criterion) {
     g.bench_function(BenchmarkId::new("triangulate", "torus-250k-quads"), |b| {
         b.iter(|| black_box(triangulate(&quads).unwrap()));
     });
+    g.finish();
+
+    // Subdivision, three levels: Loop on 45k triangles (2.9M out), Catmull-Clark on 22.5k
+    // quads (1.4M out); throughput in output faces.
+    let small = torus(150, 150);
+    let small_tris = triangulate(&small).unwrap();
+    let mut g = c.benchmark_group("subdivide");
+    g.sample_size(10);
+    let options = SubdivisionOptions::default();
+    for (name, mesh, scheme) in [
+        ("loop3-torus-45k-tris", &small_tris, Scheme::Loop),
+        (
+            "catmull-clark3-torus-22k-quads",
+            &small,
+            Scheme::CatmullClark,
+        ),
+    ] {
+        let out = subdivide(mesh, scheme, 3, &options)
+            .unwrap()
+            .mesh
+            .num_faces();
+        g.throughput(Throughput::Elements(out as u64));
+        g.bench_with_input(BenchmarkId::new("levels3", name), mesh, |b, m| {
+            b.iter(|| black_box(subdivide(m, scheme, 3, &options).unwrap()));
+        });
+    }
     g.finish();
 }
 

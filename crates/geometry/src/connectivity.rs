@@ -94,6 +94,19 @@ impl EdgeTable {
         }
     }
 
+    /// A face side on the edge between `a` and `b` (the lowest corner), if there is one:
+    /// a binary search in the smaller vertex's bucket.
+    pub(crate) fn find_side(&self, a: u32, b: u32) -> Option<u32> {
+        let (lo, hi) = (a.min(b) as usize, u64::from(a.max(b)));
+        let bucket =
+            &self.entries[*self.starts.get(lo)? as usize..*self.starts.get(lo + 1)? as usize];
+        let i = bucket.partition_point(|&e| (e >> 32) < hi);
+        bucket
+            .get(i)
+            .filter(|&&e| e >> 32 == hi)
+            .map(|&e| entry_corner(e))
+    }
+
     /// Number of side entries (face sides that are not self-loops).
     pub(crate) fn num_sides(&self) -> usize {
         self.entries.len()

@@ -189,10 +189,7 @@ type EdgePoint = ([u32; 2], [f64; 3]);
 
 /// Loop's rules written out directly, for a closed triangle mesh: the positions of the old
 /// vertices and of the point on each edge.
-fn loop_by_hand(
-    m: &PolyMesh,
-    beta: fn(usize) -> f64,
-) -> (Vec<[f64; 3]>, Vec<EdgePoint>) {
+fn loop_by_hand(m: &PolyMesh, beta: fn(usize) -> f64) -> (Vec<[f64; 3]>, Vec<EdgePoint>) {
     let nb = neighbours(m);
     let old = (0..m.num_vertices())
         .map(|v| {
