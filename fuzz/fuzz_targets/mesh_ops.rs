@@ -2,15 +2,17 @@
 //! building (`PolyMesh::from_parts` must refuse, never panic, on raw arrays), `analyze`
 //! (checked against the brute-force reference topology of luxel-testkit), the half-edge build
 //! (checked with the shared invariant checker), triangulation, `TriMesh::from_poly`, weld
-//! (checked against brute force), vertex normals, and both writers (their output must read
-//! back).
+//! (checked against brute force), vertex normals, both writers (their output must read
+//! back, subdivision tags included), and Loop and Catmull-Clark subdivision with random tags
+//! and options.
 #![no_main]
 
 use libfuzzer_sys::arbitrary::{Result, Unstructured};
 use libfuzzer_sys::fuzz_target;
+use luxel_geometry::subdivision::{subdivide, LoopWeights, Scheme, SubdivisionOptions};
 use luxel_geometry::{
-    analyze, triangulate, vertex_normals, weld, Attribute, FaceRange, HalfEdgeMesh,
-    NormalWeighting, PolyMesh, PolyMeshParts, TriMesh, NO_INDEX,
+    analyze, triangulate, vertex_normals, weld, Attribute, EdgeSharpness, FaceRange,
+    HalfEdgeMesh, NormalWeighting, PolyMesh, PolyMeshParts, TriMesh, VertexSharpness, NO_INDEX,
 };
 use luxel_io::obj::{read_obj, write_obj};
 use luxel_io::ply::{read_ply, write_ply, PlyWriteOptions};
@@ -86,6 +88,31 @@ fn valid_mesh(u: &mut Unstructured<'_>) -> Result<PolyMesh> {
         p.push_line(&[0, nv32 - 1]);
         p.points.push(0);
     }
+    // Subdivision tags: creases on face sides (and sometimes on two vertices without an
+    // edge), corners; sharpness from 0 through fractions to infinity.
+    let sharpness = |u: &mut Unstructured<'_>| -> Result<f32> {
+        Ok([0.0, 0.25, 0.5, 1.0, 1.5, 2.0, 3.0, f32::INFINITY][u.int_in_range(0..=7)?])
+    };
+    for _ in 0..u.int_in_range(0..=6)? {
+        let (a, b) = (u.int_in_range(0..=nv32 - 1)?, u.int_in_range(0..=nv32 - 1)?);
+        if a != b {
+            let s = sharpness(u)?;
+            p.edge_sharpness.push(EdgeSharpness { vertices: [a, b], sharpness: s });
+        }
+    }
+    if nc > 1 && u.arbitrary()? {
+        let c = u.int_in_range(0..=nc - 2)?;
+        let [a, b] = [p.corner_positions[c], p.corner_positions[c + 1]];
+        if a != b {
+            let s = sharpness(u)?;
+            p.edge_sharpness.push(EdgeSharpness { vertices: [a, b], sharpness: s });
+        }
+    }
+    for _ in 0..u.int_in_range(0..=2)? {
+        let v = u.int_in_range(0..=nv32 - 1)?;
+        let s = sharpness(u)?;
+        p.vertex_sharpness.push(VertexSharpness { vertex: v, sharpness: s });
+    }
     Ok(PolyMesh::from_parts(p).expect("constructed valid"))
 }
 
@@ -150,10 +177,32 @@ fn run(data: &[u8]) -> Result<()> {
     assert_eq!(back.positions(), m.positions());
     assert_eq!(back.corner_positions(), m.corner_positions());
     assert_eq!(back.groups(), m.groups());
+    assert_eq!(back.edge_sharpness(), m.edge_sharpness());
+    assert_eq!(back.vertex_sharpness(), m.vertex_sharpness());
     let mut ply = Vec::new();
     write_ply(&m, &mut ply, &PlyWriteOptions::default()).unwrap();
     let back = read_ply(&ply).expect("written PLY reads back");
     assert_eq!(back.num_faces(), m.num_faces());
+    // Subdivision: a result that keeps the counts and the Euler characteristic, or an error.
+    let scheme = if u.arbitrary()? { Scheme::Loop } else { Scheme::CatmullClark };
+    let levels = u.int_in_range(0..=2)?;
+    let options = SubdivisionOptions {
+        weights: if u.arbitrary()? { LoopWeights::Warren } else { LoopWeights::Loop },
+        crease_angle: if u.arbitrary()? { Some(f64::from(u.int_in_range(0u8..=180)?)) } else { None },
+        boundary_corners: u.arbitrary()?,
+        memory_limit: if u.ratio(1, 8)? { 4096 } else { 1 << 30 },
+    };
+    if let Ok(s) = subdivide(&m, scheme, levels, &options) {
+        let after = analyze(&s.mesh);
+        assert_eq!(after.euler_characteristic, r.euler_characteristic);
+        assert!(s.mesh.positions().iter().all(|q| q.x.is_finite() && q.y.is_finite() && q.z.is_finite()));
+        if levels > 0 {
+            match scheme {
+                Scheme::Loop => assert_eq!(s.mesh.num_faces(), m.num_faces() * 4usize.pow(levels)),
+                Scheme::CatmullClark => assert!(s.mesh.faces().all(|f| f.len() == 4)),
+            }
+        }
+    }
     Ok(())
 }
 
