@@ -36,10 +36,10 @@ Measurements (tool ids for --tools in brackets):
                  and meshopt's result_error are recorded;
                  [fast-simplification] fast_simplification.simplify(V, F, target_count=target)
                  (agg 7, the default);
-                 [libigl-qslim] igl.qslim(V, F, max_m=target) (libigl returns an empty mesh for
-                 input it refuses, e.g. ogre.obj's non-manifold vertices: reported as a failure);
+                 [libigl-qslim] igl.qslim(V, F, max_m=target);
                  [libigl-decimate] igl.decimate(V, F, max_m=target) (shortest edge first,
-                 midpoint placement: not a quadric method);
+                 midpoint placement: not a quadric method); both return an empty mesh for input
+                 they reject (ogre.obj: 3 non-manifold vertices), reported as a failure;
                  [pymeshlab] meshing_decimation_quadric_edge_collapse(targetfacenum=target), the
                  other parameters at their defaults (qualitythr 0.3, optimalplacement,
                  autoclean, boundary not preserved);
@@ -373,8 +373,8 @@ def peer_simplify(tool, m, target):
         fn = igl.qslim if tool == "libigl-qslim" else igl.decimate
         Vf = np.asfortranarray(V64)
         Ff = np.asfortranarray(F, np.int32)
-        note = ("libigl returns an empty mesh when it refuses the input (non-manifold vertices)"
-                if tool == "libigl-qslim" else "shortest edge first, midpoint placement")
+        note = ("quadric error metric" if tool == "libigl-qslim"
+                else "shortest edge first, midpoint placement")
         return (lambda: None, lambda _: fn(Vf, Ff, target),
                 lambda r: dict(V=r[0], F=r[1]),
                 dict(api=f"igl.{fn.__name__}(V, F, max_m={target})", note=note))
@@ -511,6 +511,9 @@ def measure(spec):
     out.update(r)
     if out["output_faces"] == 0 or len(F) == 0:
         out["error"] = "empty output mesh"
+        if tool.startswith("libigl-"):
+            out["error"] += (" (libigl's decimate and qslim give none when they reject the input,"
+                             " e.g. a mesh with non-manifold vertices)")
         return out
     if spec.get("keep"):
         arrays = dict(V=Vout, F=F) if Q is None else dict(V=Vout, F=F, Q=Q)
