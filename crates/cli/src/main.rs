@@ -8,6 +8,7 @@
 mod info;
 mod raycast;
 mod render;
+mod simplify;
 mod subdivide;
 
 use anyhow::bail;
@@ -100,6 +101,11 @@ enum MeshCommand {
         after_help = "Examples:\n  luxel mesh subdivide bunny.obj bunny-loop3.obj --levels 3\n  luxel mesh subdivide spot-quads.obj spot-cc.obj --scheme catmull-clark --levels 2\n  luxel mesh subdivide fandisk.obj fandisk-sharp.ply --crease-angle 40 --weights loop"
     )]
     Subdivide(subdivide::SubdivideArgs),
+    /// Simplify a triangle mesh by quadric error edge collapse.
+    #[command(
+        after_help = "Examples:\n  luxel mesh simplify bunny.obj bunny-10.obj --ratio 0.1\n  luxel mesh simplify scan.ply scan-small.ply --faces 20000 --lock-boundary --json\n  luxel mesh simplify ogre.obj ogre-coarse.obj --max-error 0.01"
+    )]
+    Simplify(simplify::SimplifyArgs),
 }
 
 #[derive(Args, Debug)]
@@ -318,6 +324,7 @@ fn run(cli: &Cli) -> anyhow::Result<()> {
             Ok(())
         }
         Command::Mesh(MeshCommand::Convert(a)) => convert(a, &read(a.from), cli.quiet),
+        Command::Mesh(MeshCommand::Simplify(a)) => simplify::simplify(a, &read(a.from), cli.quiet),
         Command::Mesh(MeshCommand::Subdivide(a)) => {
             subdivide::subdivide(a, &read(a.from), cli.quiet)
         }

@@ -16,6 +16,7 @@
 //! - [`triangulate`](mod@triangulate): ear clipping, right for concave polygons.
 //! - [`weld`](mod@weld): merging vertices closer than a distance.
 //! - [`subdivision`]: Loop and Catmull-Clark subdivision with creases and attributes.
+//! - [`simplify`](mod@simplify): quadric error edge collapse (Garland and Heckbert).
 //! - [`shapes`]: small meshes with known answers ([`shapes::unit_cube`]).
 //! - [`unify`]: one index per vertex for all attributes (as PLY and GPUs need);
 //!   [`TriMesh::from_poly`] triangulates and unifies in one call.
@@ -59,6 +60,7 @@ pub mod measure;
 pub mod mesh;
 pub mod normals;
 pub mod shapes;
+pub mod simplify;
 pub mod subdivision;
 pub mod topology;
 pub mod triangulate;

@@ -675,8 +675,8 @@ fn bad_input_is_refused_with_the_place() {
     let e = subdivide(&fan, Scheme::Loop, 1, &o).unwrap_err();
     assert_eq!(
         e.to_string(),
-        "edge (0, 1) is shared by 3 faces (0, 1, 2); subdivision needs at most two faces per \
-         edge (vertex and face indices start at 0)"
+        "edge (0, 1) is shared by 3 faces (0, 1, 2); subdivision and simplification need at \
+         most two faces per edge (vertex and face indices start at 0)"
     );
     // A zero-area triangle with distinct corners is subdivided (the rules need no normal);
     // a triangle twice is refused.

@@ -63,7 +63,7 @@ mod catmull_clark;
 #[path = "loop.rs"]
 mod loop_scheme;
 mod rules;
-mod topology;
+pub(crate) mod topology;
 
 use luxel_math::{Normal3, Point2, Point3, Rgb};
 use rayon::prelude::*;
@@ -166,8 +166,8 @@ pub enum SubdivisionError {
     },
     /// An edge has more than two faces.
     #[error(
-        "edge ({}, {}) is shared by {} faces ({}); subdivision needs at most two faces per \
-         edge (vertex and face indices start at 0)",
+        "edge ({}, {}) is shared by {} faces ({}); subdivision and simplification need at \
+         most two faces per edge (vertex and face indices start at 0)",
         vertices[0], vertices[1], faces.len(), list(faces)
     )]
     NonManifoldEdge {
