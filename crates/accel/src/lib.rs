@@ -38,6 +38,7 @@ pub mod any;
 pub mod brute;
 pub mod bvh;
 pub mod closest;
+pub mod distance;
 pub mod error;
 pub mod float;
 pub mod grid;
@@ -60,6 +61,10 @@ pub use any::AnyAccel;
 pub use brute::BruteForce;
 pub use bvh::{Bvh, BvhOptions};
 pub use closest::PointHit;
+pub use distance::{
+    sample_surface, surface_distance, DistanceError, DistanceOptions, DistanceStats, MeshId,
+    SurfaceDistance,
+};
 pub use error::AccelError;
 pub use grid::{Grid, GridOptions};
 pub use hit::{Hit, PrimHit, SurfaceHit};

@@ -5,6 +5,7 @@
 //! byte of data goes through [`Stdout`], which notes a closed pipe however the error is
 //! wrapped on its way up.
 
+mod distance;
 mod info;
 mod raycast;
 mod render;
@@ -106,6 +107,11 @@ enum MeshCommand {
         after_help = "Examples:\n  luxel mesh simplify bunny.obj bunny-10.obj --ratio 0.1\n  luxel mesh simplify scan.ply scan-small.ply --faces 20000 --lock-boundary --json\n  luxel mesh simplify ogre.obj ogre-coarse.obj --max-error 0.01"
     )]
     Simplify(simplify::SimplifyArgs),
+    /// Measure the symmetric Hausdorff, mean and RMS surface distance between two meshes.
+    #[command(
+        after_help = "Examples:\n  luxel mesh distance bunny.obj bunny-10.obj\n  luxel mesh distance scan.ply fit.ply --samples 200000 --json | jq .rms"
+    )]
+    Distance(distance::DistanceArgs),
 }
 
 #[derive(Args, Debug)]
@@ -324,6 +330,7 @@ fn run(cli: &Cli) -> anyhow::Result<()> {
             Ok(())
         }
         Command::Mesh(MeshCommand::Convert(a)) => convert(a, &read(a.from), cli.quiet),
+        Command::Mesh(MeshCommand::Distance(a)) => distance::distance(a, &read(None), cli.quiet),
         Command::Mesh(MeshCommand::Simplify(a)) => simplify::simplify(a, &read(a.from), cli.quiet),
         Command::Mesh(MeshCommand::Subdivide(a)) => {
             subdivide::subdivide(a, &read(a.from), cli.quiet)

@@ -60,16 +60,9 @@ enum WeightsArg {
     Loop,
 }
 
-/// The memory subdivision may use: what the system reports available (Linux), else 8 GiB.
+/// The memory subdivision may use: what the system reports available, else 8 GiB.
 fn memory_limit() -> u64 {
-    std::fs::read_to_string("/proc/meminfo")
-        .ok()
-        .and_then(|m| {
-            m.lines()
-                .find_map(|l| l.strip_prefix("MemAvailable:"))
-                .and_then(|v| v.trim().trim_end_matches("kB").trim().parse::<u64>().ok())
-        })
-        .map_or(8 << 30, |kib| kib * 1024)
+    luxel_io::available_memory().unwrap_or(8 << 30)
 }
 
 pub(crate) fn subdivide(

@@ -22,12 +22,14 @@
 //!   (the link condition: the two vertices share exactly the neighbours opposite the edge, and
 //!   no face pair would fold onto one another, as a tetrahedron collapsing to two faces), join
 //!   two boundaries through an interior edge, turn any remaining face's normal by more than
-//!   [`SimplifyOptions::max_normal_change`], or leave a face without area.
+//!   [`SimplifyOptions::max_normal_change`] or against its normal in the input (so no face
+//!   ever ends up flipped), or leave a face without area.
 //! - **Attributes.** Per-vertex data (uvs and normals per vertex, colours, alphas, weights) of
 //!   a merged vertex is interpolated along the edge. Per-corner uvs and normals (OBJ `vt`,
 //!   `vn`) are kept as they are on seams: a vertex whose corners use more than one uv or normal
-//!   is never collapsed, nor is an edge to it, so seams never tear; elsewhere a vertex has one
-//!   value, interpolated like per-vertex data.
+//!   keeps its place and its values (a neighbour off the seam may collapse into it, its faces
+//!   taking the seam vertex's value on their side), so seams never tear; elsewhere a vertex
+//!   has one value, interpolated like per-vertex data.
 //!
 //! Non-manifold vertices (separate fans touching) keep their place, and each fan around them
 //! is simplified; vertices that no face uses are dropped (and counted) unless a line or point
@@ -40,7 +42,6 @@
 //! are computed in parallel.
 
 use std::cmp::Ordering;
-use std::collections::BinaryHeap;
 
 use luxel_math::{Normal3, Point2, Point3, Rgb};
 use rayon::prelude::*;
@@ -120,10 +121,14 @@ pub struct Simplification {
     pub error_max_relative: f64,
     /// Why it stopped.
     pub stopped: Stop,
-    /// Vertices kept in place: non-manifold, or on uv or normal seams.
+    /// Vertices kept in place: non-manifold, on uv or normal seams, or (with
+    /// [`SimplifyOptions::lock_boundary`]) on a boundary.
     pub locked_vertices: usize,
     /// Vertices of the input that no face, line or point used: not in the output.
     pub dropped_isolated_vertices: usize,
+    /// The input face each output face is (faces are never made, only kept or removed,
+    /// with their vertices moved): for carrying per-face data over.
+    pub face_origin: Vec<u32>,
 }
 
 /// Why a mesh cannot be simplified.
@@ -303,6 +308,74 @@ impl Ord for Queued {
     }
 }
 
+/// A 4-ary max-heap: half the depth of a binary one, and a node's four children share a
+/// cache line or two, so sifting costs fewer misses.
+struct QuadHeap<T> {
+    v: Vec<T>,
+}
+
+impl<T: Ord + Copy> QuadHeap<T> {
+    /// Heapifies `v` in linear time.
+    fn from(v: Vec<T>) -> Self {
+        let mut h = Self { v };
+        let n = h.v.len();
+        if n > 1 {
+            for i in (0..=(n - 2) / 4).rev() {
+                h.sift_down(i);
+            }
+        }
+        h
+    }
+
+    fn push(&mut self, x: T) {
+        let mut i = self.v.len();
+        self.v.push(x);
+        while i > 0 {
+            let p = (i - 1) / 4;
+            if self.v[p] >= x {
+                break;
+            }
+            self.v[i] = self.v[p];
+            i = p;
+        }
+        self.v[i] = x;
+    }
+
+    fn pop(&mut self) -> Option<T> {
+        let last = self.v.pop()?;
+        if self.v.is_empty() {
+            return Some(last);
+        }
+        let top = self.v[0];
+        self.v[0] = last;
+        self.sift_down(0);
+        Some(top)
+    }
+
+    fn sift_down(&mut self, mut i: usize) {
+        let n = self.v.len();
+        let x = self.v[i];
+        loop {
+            let first = 4 * i + 1;
+            if first >= n {
+                break;
+            }
+            let mut best = first;
+            for c in first + 1..(first + 4).min(n) {
+                if self.v[c] > self.v[best] {
+                    best = c;
+                }
+            }
+            if self.v[best] <= x {
+                break;
+            }
+            self.v[i] = self.v[best];
+            i = best;
+        }
+        self.v[i] = x;
+    }
+}
+
 /// Per-vertex data interpolated on collapse: one row of `f64`s per vertex.
 struct VertexData {
     stride: usize,
@@ -379,6 +452,14 @@ pub fn simplify(
         .map(|c| [c[0], c[1], c[2]])
         .collect();
 
+    // Each face's normal in the input: no collapse may turn a face against it.
+    let original_normals: Vec<[f64; 3]> = tris
+        .par_iter()
+        .map(|t| {
+            let [a, b, c] = t.map(|v| pos[v as usize]);
+            cross(sub(b, a), sub(c, a))
+        })
+        .collect();
     // Quadrics: area-weighted face planes, in parallel per vertex over its faces.
     let face_planes: Vec<Quadric> = tris
         .par_iter()
@@ -425,13 +506,13 @@ pub fn simplify(
         }
     }
 
-    // Pinned vertices keep their place (non-manifold; boundary with lock_boundary); frozen
-    // ones (on attribute seams) are never collapsed at all.
+    // Pinned vertices keep their place (non-manifold; boundary with lock_boundary; on a uv or
+    // normal seam): a neighbour may collapse into one, never it into a neighbour.
     let non_manifold = topo.non_manifold_vertices(corners, nv);
     let mut pinned: Vec<bool> = (0..nv)
         .map(|v| non_manifold[v] || (options.lock_boundary && boundary[v]))
         .collect();
-    let mut frozen = vec![false; nv];
+    let mut seam = vec![false; nv];
     let mut corner_value = [vec![NO_INDEX; nv], vec![NO_INDEX; nv]];
     let corner_attrs = [mesh.uvs().corner_indices(), mesh.normals().corner_indices()];
     for (k, ids) in corner_attrs.iter().enumerate() {
@@ -443,14 +524,17 @@ pub fn simplify(
                 seen[v] = true;
                 corner_value[k][v] = ids[c];
             } else if corner_value[k][v] != ids[c] {
-                frozen[v] = true;
+                seam[v] = true;
             }
         }
     }
     for v in 0..nv {
-        pinned[v] |= frozen[v];
+        pinned[v] |= seam[v];
     }
     let pinned = pinned;
+    // The attribute index of every face corner, kept up to date at seam vertices (elsewhere
+    // a vertex has one value, `corner_value`).
+    let mut corner_index: [Option<Vec<u32>>; 2] = corner_attrs.map(|a| a.map(<[u32]>::to_vec));
     let locked_vertices = (0..nv).filter(|&v| pinned[v]).count();
 
     let mut data = vertex_data(mesh);
@@ -481,7 +565,7 @@ pub fn simplify(
                      version: &[u32]|
      -> Option<Candidate> {
         let (xi, yi) = (x as usize, y as usize);
-        if frozen[xi] || frozen[yi] || (pinned[xi] && pinned[yi]) {
+        if pinned[xi] && pinned[yi] {
             return None;
         }
         let q = quad[xi].add(&quad[yi]);
@@ -535,7 +619,7 @@ pub fn simplify(
         .par_iter()
         .filter_map(|&[x, y]| candidate(x, y, &pos, &quad, &version).map(|c| Queued::from(&c)))
         .collect();
-    let mut heap = BinaryHeap::from(initial);
+    let mut heap = QuadHeap::from(initial);
 
     let mut face_alive = vec![true; nf];
     let mut alive_faces = nf;
@@ -555,12 +639,12 @@ pub fn simplify(
             stopped = Stop::Target;
             break;
         }
-        let (a, b) = (e.a as usize, e.b as usize);
+        let (mut a, mut b) = (e.a as usize, e.b as usize);
         if !vertex_alive[a] || !vertex_alive[b] || version[a] != e.va || version[b] != e.vb {
             continue;
         }
         // Valid: the quadrics are as they were, so this is the same collapse again.
-        let Some(c) = candidate(e.a, e.b, &pos, &quad, &version) else {
+        let Some(mut c) = candidate(e.a, e.b, &pos, &quad, &version) else {
             continue;
         };
         if c.error > max_error {
@@ -594,9 +678,15 @@ pub fn simplify(
         if k == 0 || k > 2 {
             continue;
         }
-        // A component with nothing but the edge's faces would vanish.
-        if degree[a] as usize == k && degree[b] as usize == k {
-            continue;
+        // The vertex that goes must have faces beyond the edge's, or the collapse would
+        // take the last faces of a fan (at a non-manifold vertex) or a whole component: keep
+        // it and remove the other, if that one may go.
+        if degree[a] as usize == k {
+            if pinned[b] || degree[b] as usize == k {
+                continue;
+            }
+            std::mem::swap(&mut c.a, &mut c.b);
+            std::mem::swap(&mut a, &mut b);
         }
         // Two boundaries joined through an interior edge would pinch the surface.
         if k == 2 && boundary[a] && boundary[b] {
@@ -638,6 +728,26 @@ pub fn simplify(
         if common != k {
             continue;
         }
+        // Into a seam vertex: the faces that move take its value on their side of the seam,
+        // which the edge's faces must agree on.
+        let mut seam_value = [NO_INDEX; 2];
+        if seam[b] {
+            let mut agree = true;
+            for (kk, ids) in corner_index.iter().enumerate() {
+                let Some(ids) = ids else { continue };
+                let at_b = |f: u32| {
+                    let j = tris[f as usize].iter().position(|&w| w == c.b).unwrap_or(0);
+                    ids[3 * f as usize + j]
+                };
+                seam_value[kk] = at_b(shared[0]);
+                if k == 2 && at_b(shared[1]) != seam_value[kk] {
+                    agree = false;
+                }
+            }
+            if !agree {
+                continue;
+            }
+        }
         // No two faces may fold onto one another (a tetrahedron's last collapse).
         if k == 2 {
             let (p, q) = (opposite[0], opposite[1]);
@@ -670,6 +780,12 @@ pub fn simplify(
                 let n0 = cross(sub(before[1], before[0]), sub(before[2], before[0]));
                 let n1 = cross(sub(after[1], after[0]), sub(after[2], after[0]));
                 let (l0, l1) = (dot(n0, n0).sqrt(), dot(n1, n1).sqrt());
+                // Never against the face's normal in the input (however many collapses
+                // turned it), never by more than the limit in one collapse.
+                let n = original_normals[f as usize];
+                if dot(n, n) > 0.0 && dot(n, n1) <= 0.0 {
+                    return false;
+                }
                 if l0 == 0.0 {
                     return true;
                 }
@@ -690,9 +806,16 @@ pub fn simplify(
         let moved = std::mem::take(&mut vfaces[a]);
         for &f in &moved {
             if face_alive[f as usize] {
-                for w in &mut tris[f as usize] {
+                for (j, w) in tris[f as usize].iter_mut().enumerate() {
                     if *w == c.a {
                         *w = c.b;
+                        if seam[b] {
+                            for (ids, &value) in corner_index.iter_mut().zip(&seam_value) {
+                                if let Some(ids) = ids {
+                                    ids[3 * f as usize + j] = value;
+                                }
+                            }
+                        }
                     }
                 }
                 vfaces[b].push(f);
@@ -717,6 +840,10 @@ pub fn simplify(
         }
         let lists: [&mut dyn AttrValues; 2] = [&mut values_uv, &mut values_n];
         for (k, vals) in lists.into_iter().enumerate() {
+            if seam[b] {
+                // Its corners keep their own values (set above).
+                continue;
+            }
             let (ia, ib) = (corner_value[k][a], corner_value[k][b]);
             if corner_attrs[k].is_some() && ia != NO_INDEX && ib != NO_INDEX && ia != ib {
                 corner_value[k][b] = vals.push_lerp(ib, ia, t);
@@ -756,6 +883,7 @@ pub fn simplify(
         stopped = Stop::Target;
     }
 
+    let face_origin: Vec<u32> = (0..nf).filter(|&f| face_alive[f]).map(idx).collect();
     let out = build_output(
         mesh,
         &tris,
@@ -763,8 +891,9 @@ pub fn simplify(
         &pos,
         &data,
         &rep,
-        &frozen,
+        &seam,
         &corner_value,
+        &corner_index,
         values_uv,
         values_n,
     );
@@ -791,6 +920,7 @@ pub fn simplify(
         stopped,
         locked_vertices,
         dropped_isolated_vertices,
+        face_origin,
     })
 }
 
@@ -869,8 +999,9 @@ fn build_output(
     pos: &[[f64; 3]],
     data: &VertexData,
     rep: &[u32],
-    frozen: &[bool],
+    seam: &[bool],
     corner_value: &[Vec<u32>; 2],
+    corner_index: &[Option<Vec<u32>>; 2],
     values_uv: Vec<Point2>,
     values_n: Vec<Normal3>,
 ) -> PolyMesh {
@@ -929,13 +1060,13 @@ fn build_output(
         at
     };
     let row = |v: u32, j: usize| data.rows[v as usize * s + j] as f32;
-    let per_corner = |k: usize, ids: Option<&[u32]>| -> Option<Vec<u32>> {
-        let ids = ids?;
+    let per_corner = |k: usize| -> Option<Vec<u32>> {
+        let ids = corner_index[k].as_ref()?;
         Some(
             corner_src
                 .iter()
                 .map(|&(f, c, v)| {
-                    if frozen[v as usize] {
+                    if seam[v as usize] {
                         ids[3 * f + c]
                     } else {
                         corner_value[k][v as usize]
@@ -953,8 +1084,8 @@ fn build_output(
                     .collect(),
             )
         }
-        a @ Attribute::PerCorner { .. } => Attribute::PerCorner {
-            indices: per_corner(0, a.corner_indices()).unwrap_or_default(),
+        Attribute::PerCorner { .. } => Attribute::PerCorner {
+            indices: per_corner(0).unwrap_or_default(),
             values: values_uv,
         },
         Attribute::None => Attribute::None,
@@ -973,8 +1104,8 @@ fn build_output(
                     .collect(),
             )
         }
-        a @ Attribute::PerCorner { .. } => Attribute::PerCorner {
-            indices: per_corner(1, a.corner_indices()).unwrap_or_default(),
+        Attribute::PerCorner { .. } => Attribute::PerCorner {
+            indices: per_corner(1).unwrap_or_default(),
             values: values_n,
         },
         Attribute::None => Attribute::None,

@@ -53,6 +53,7 @@ pub mod ply;
 pub mod scene_mesh;
 pub mod scene_toml;
 pub mod scene_xml;
+pub mod system;
 mod text;
 
 pub use atomic::{write_atomic, WriteError};
@@ -70,6 +71,7 @@ pub use npz::{parse_npz, read_npz_file, write_npz, write_npz_file, NpzError};
 pub use obj::{
     read_obj, read_obj_with, write_obj, ObjData, ObjError, ObjReadOptions, ObjWriteError,
 };
+pub use system::available_memory;
 
 /// A short, lower-case description of an I/O error for messages ("no such file or folder",
 /// "permission denied"), without the OS error number.
