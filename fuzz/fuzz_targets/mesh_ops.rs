@@ -4,11 +4,12 @@
 //! (checked with the shared invariant checker), triangulation, `TriMesh::from_poly`, weld
 //! (checked against brute force), vertex normals, both writers (their output must read
 //! back, subdivision tags included), and Loop and Catmull-Clark subdivision with random tags
-//! and options.
+//! and options, and simplification to random targets.
 #![no_main]
 
 use libfuzzer_sys::arbitrary::{Result, Unstructured};
 use libfuzzer_sys::fuzz_target;
+use luxel_geometry::simplify::{simplify, SimplifyOptions, SimplifyTarget};
 use luxel_geometry::subdivision::{subdivide, LoopWeights, Scheme, SubdivisionOptions};
 use luxel_geometry::{
     analyze, triangulate, vertex_normals, weld, Attribute, EdgeSharpness, FaceRange,
@@ -201,6 +202,22 @@ fn run(data: &[u8]) -> Result<()> {
                 Scheme::Loop => assert_eq!(s.mesh.num_faces(), m.num_faces() * 4usize.pow(levels)),
                 Scheme::CatmullClark => assert!(s.mesh.faces().all(|f| f.len() == 4)),
             }
+        }
+    }
+    // Simplification: never anything non-manifold or flipped, the topology kept.
+    if m.is_triangle_mesh() {
+        let target = match u.int_in_range(0..=2)? {
+            0 => SimplifyTarget::Ratio(f64::from(u.int_in_range(1u8..=100)?) / 100.0),
+            1 => SimplifyTarget::Faces(u.int_in_range(0..=m.num_faces())?),
+            _ => SimplifyTarget::MaxError(f64::from(u.int_in_range(0u8..=10)?) * f64::from(m.positions()[0].x.abs()).max(1e-3)),
+        };
+        let options = SimplifyOptions { lock_boundary: u.arbitrary()?, ..SimplifyOptions::new(target) };
+        if let Ok(s) = simplify(&m, &options) {
+            let after = analyze(&s.mesh);
+            assert!(after.non_manifold_edges.is_empty());
+            assert_eq!(after.euler_characteristic, r.euler_characteristic);
+            assert_eq!(s.face_origin.len(), s.mesh.num_faces());
+            assert!(s.error_max.is_finite() || r.area.is_infinite());
         }
     }
     Ok(())

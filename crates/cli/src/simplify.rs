@@ -1,11 +1,11 @@
 //! `luxel mesh simplify`: quadric error edge collapse.
 
-use std::io::Write;
+use std::io::{IsTerminal, Write};
 use std::path::PathBuf;
 use std::time::Instant;
 
 use clap::Args;
-use luxel_geometry::simplify::{simplify as run_simplify, SimplifyOptions, SimplifyTarget, Stop};
+use luxel_geometry::simplify::{simplify_with_progress, SimplifyOptions, SimplifyTarget, Stop};
 use luxel_io::ply::{PlyColorType, PlyFormat, PlyWriteOptions};
 use luxel_io::{MeshReadOptions, MeshWriteOptions};
 
@@ -86,7 +86,22 @@ pub(crate) fn simplify(
         ..SimplifyOptions::new(target)
     };
     let start = Instant::now();
-    let r = run_simplify(&mesh, &options).map_err(|e| anyhow::anyhow!("{name}: {e}"))?;
+    let show = !quiet && std::io::stderr().is_terminal();
+    let before = mesh.num_faces();
+    let mut progress = |faces: usize| {
+        if show && start.elapsed().as_secs_f64() > 0.5 {
+            let _ = write!(
+                std::io::stderr(),
+                "\rsimplify: {faces} of {before} faces left ({:.1} s) ",
+                start.elapsed().as_secs_f64()
+            );
+        }
+    };
+    let result = simplify_with_progress(&mesh, &options, &mut progress);
+    if show {
+        let _ = write!(std::io::stderr(), "\r\x1b[K");
+    }
+    let r = result.map_err(|e| anyhow::anyhow!("{name}: {e}"))?;
     let seconds = start.elapsed().as_secs_f64();
     if r.stopped == Stop::NoValidCollapse && !matches!(target, SimplifyTarget::MaxError(_)) {
         warn(

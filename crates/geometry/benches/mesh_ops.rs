@@ -1,10 +1,11 @@
 //! Mesh processing on a generated closed mesh (a torus of quads, or its triangulation):
 //! topology analysis, half-edge construction, vertex normals, welding, triangulation and
-//! subdivision (Loop and Catmull-Clark, three levels).
+//! subdivision (Loop and Catmull-Clark, three levels) and simplification.
 //!
 //! Run: `cargo bench -p luxel-geometry --bench mesh_ops`
 
 use criterion::{criterion_group, criterion_main, BenchmarkId, Criterion, Throughput};
+use luxel_geometry::simplify::{simplify, SimplifyOptions, SimplifyTarget};
 use luxel_geometry::subdivision::{subdivide, Scheme, SubdivisionOptions};
 use luxel_geometry::{
     analyze, triangulate, vertex_normals, weld, HalfEdgeMesh, NormalWeighting, PolyMesh,
@@ -81,6 +82,22 @@ fn bench(c: &mut Criterion) {
         g.bench_with_input(BenchmarkId::new("levels3", name), mesh, |b, m| {
             b.iter(|| black_box(subdivide(m, scheme, 3, &options).unwrap()));
         });
+    }
+    g.finish();
+
+    // Simplification of the 45k-triangle torus to 10 % and 1 % (throughput in input faces).
+    let mut g = c.benchmark_group("simplify");
+    g.sample_size(10);
+    g.throughput(Throughput::Elements(small_tris.num_faces() as u64));
+    for ratio in [0.1, 0.01] {
+        let options = SimplifyOptions::new(SimplifyTarget::Ratio(ratio));
+        g.bench_with_input(
+            BenchmarkId::new(format!("ratio{ratio}"), "torus-45k-tris"),
+            &small_tris,
+            |b, m| {
+                b.iter(|| black_box(simplify(m, &options).unwrap()));
+            },
+        );
     }
     g.finish();
 }

@@ -389,10 +389,23 @@ struct VertexData {
 /// that repeats a vertex, a face twice), [`SimplifyError::InvalidTarget`] (a ratio outside
 /// (0, 1], a face count above the mesh's, a negative or NaN error, a normal change outside
 /// (0, 180], a negative boundary weight).
-#[allow(clippy::too_many_lines)]
 pub fn simplify(
     mesh: &PolyMesh,
     options: &SimplifyOptions,
+) -> Result<Simplification, SimplifyError> {
+    simplify_with_progress(mesh, options, &mut |_| {})
+}
+
+/// [`simplify`], calling `progress(faces)` with the current face count every 4,096 collapses,
+/// for a progress display.
+///
+/// # Errors
+/// As [`simplify`].
+#[allow(clippy::too_many_lines)]
+pub fn simplify_with_progress(
+    mesh: &PolyMesh,
+    options: &SimplifyOptions,
+    progress: &mut dyn FnMut(usize),
 ) -> Result<Simplification, SimplifyError> {
     let nf = mesh.num_faces();
     if let Some((face, f)) = mesh.faces().enumerate().find(|(_, f)| f.len() != 3) {
@@ -632,6 +645,7 @@ pub fn simplify(
     let mut mark = vec![0u32; nv];
     let mut stamp = 0u32;
     let mut stopped = Stop::NoValidCollapse;
+    let mut collapses = 0usize;
     let mut neighbours: Vec<u32> = Vec::new();
 
     while let Some(e) = heap.pop() {
@@ -858,6 +872,10 @@ pub fn simplify(
         rep[a] = c.b;
         version[b] += 1;
         error_max = error_max.max(c.error);
+        collapses += 1;
+        if collapses % 4096 == 0 {
+            progress(alive_faces);
+        }
         // Queue the edges of the merged vertex again.
         neighbours.clear();
         stamp = stamp.wrapping_add(1);
