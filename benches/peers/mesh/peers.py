@@ -15,7 +15,9 @@ Measurements (tool ids for --tools in brackets):
                  is no 'Warren');
                  [trimesh] trimesh.remesh.subdivide_loop(V, F, iterations=3), numpy code, on the
                  mesh with its unreferenced vertices removed first, untimed (it fails on a
-                 vertex with no neighbours: the bunny has 1,113).
+                 vertex with no neighbours: the bunny has 1,113);
+                 [luxel] luxel mesh subdivide IN OUT.ply --scheme loop --levels 3 (see luxel
+                 below).
   catmull-clark  Catmull-Clark, 3 levels, spot-quadrangulated.obj (2,928 quads -> 187,392):
                  [pyopensubdiv-c] OpenSubdiv 3.4.4 Far::TopologyRefiner, uniform refinement, via
                  the C functions of pyOpenSubdiv's library called with numpy buffers (refine and
@@ -28,6 +30,10 @@ Measurements (tool ids for --tools in brackets):
                  as unoptimized out-of-line code), so its times are no measure of OpenSubdiv.
                  No other PyPI package does Catmull-Clark usably here: bpy (Blender, OpenSubdiv
                  inside) needs numpy < 2, which the shared venv cannot have.
+                 [luxel] luxel mesh subdivide IN OUT.ply --scheme catmull-clark --levels 3
+                 (it carries the file's texture coordinates along, face-varying, which the
+                 other tools are not given; the PLY it writes has u, v and its vertices split
+                 where the UVs have seams).
   simplify       stanford-bunny.obj and ogre.obj to 10 % and 1 % of their triangles
                  (target = round(fraction x input)):
                  [meshoptimizer] meshopt_simplify through meshoptimizer's Python binding,
@@ -44,12 +50,25 @@ Measurements (tool ids for --tools in brackets):
                  other parameters at their defaults (qualitythr 0.3, optimalplacement,
                  autoclean, boundary not preserved);
                  [open3d] TriangleMesh.simplify_quadric_decimation(
-                 target_number_of_triangles=target).
+                 target_number_of_triangles=target);
+                 [luxel] luxel mesh simplify IN OUT.ply --faces target (its other options at
+                 their defaults); its faces_after, error_max and error_max_relative are
+                 recorded.
+  luxel          The luxel binary is $LUXEL, else target/release/luxel under the repository root
+                 (run.sh builds that with cargo build --release when it is missing and luxel is
+                 among the tools). Each run is the whole command on the OBJ file, with --json -q;
+                 the timed value is the "seconds" of its JSON line, which luxel measures around
+                 the operation alone (no reading or writing files), like the peers' times;
+                 seconds_wall_median / seconds_wall_all are the wall time of the whole command
+                 (process start, reading the OBJ, writing the binary PLY) for comparison, and
+                 cpu_per_wall is over the whole command too (luxel may use several threads).
+                 The PLY it writes is read back with a small numpy reader for the distances.
 
 Input: positions parsed as float64 and rounded to float32 (as accel/meshio.py and luxel read
 them), passed to each tool as the dtype and layout it takes, prepared before the clock starts;
 polygons are fan-split (v0, vi, vi+1) in file order where triangles are needed. Each tool gets
-the mesh as read, unreferenced vertices included (except trimesh, see above).
+the mesh as read, unreferenced vertices included (except trimesh, see above); luxel reads the
+OBJ file itself.
 
 Timing: each measurement runs in its own child process (a crash or a missing package fails that
 row only). The child prepares the input, then times REPEAT calls (--repeat, else $REPEAT, else 5)
@@ -73,17 +92,21 @@ Surface distance (rms_rel, hausdorff_rel), between the input mesh A and the outp
 For subdivision the same numbers against the input measure how far the limit surface moves
 from the control mesh, and rms_rel_vs_ref / hausdorff_rel_vs_ref measure the output against the
 reference tool's output (libigl for Loop, OpenSubdiv for Catmull-Clark): about 0 when two tools
-compute the same surface.
+compute the same surface. When --tools leaves the reference tool out, it still runs once,
+untimed and not reported, to give the others their vs-ref numbers (a line "reference only" on
+stderr).
 
 Output: the machine (CPUs, CPU model, load average) and a markdown table on stdout, or with
 --json one JSON object per measurement per line on stdout (the table then goes to stderr) with
 tool, task, mesh, input_faces, output_faces, seconds_median, seconds_all, rms_rel,
 hausdorff_rel and more (levels or target_fraction and target_faces, output_vertices, version,
-api, cpu_per_wall, other_cpus_busy (the table's "others": how many CPUs other processes kept
-busy, on average, while the measurement's child process ran, from /proc/stat less the child's
-own CPU time; near 0 on a quiet machine, and anything near or above nproc - 1 makes the times
-unreliable), load_avg_1min_before, rms_rel_vs_ref,
-hausdorff_rel_vs_ref, ref_tool, note, error, machine). A failed
+api, cpu_per_wall, for luxel seconds_wall_median, seconds_wall_all (the table's "whole cmd
+s"), luxel_json (its last JSON line), luxel_binary and luxel_binary_mtime, other_cpus_busy
+(the table's "others": how many CPUs other processes kept busy, on average, while the
+measurement's child process ran, from /proc/stat less the child's own CPU time; near 0 on a
+quiet machine, and anything near or above nproc - 1 makes the times unreliable),
+load_avg_1min_before, rms_rel_vs_ref, hausdorff_rel_vs_ref, ref_tool, note, error, machine).
+A failed
 measurement has "error" set (and a line under the table). --keep DIR writes each output mesh to
 DIR/<task>-<mesh>-<tool>.npz (V, F; Q for quads), e.g. to compare luxel's results with.
 """
@@ -109,13 +132,14 @@ CC_MESH = "spot-quadrangulated.obj"
 SIMPLIFY_MESHES = ("stanford-bunny.obj", "ogre.obj")
 SIMPLIFY_FRACTIONS = (0.1, 0.01)
 LEVELS = 3
+LUXEL = os.path.abspath(os.environ.get("LUXEL") or os.path.join(ROOT, "target", "release", "luxel"))
 
 TOOLS = {
     # task: tools in run order; the first one is the reference surface for subdivision.
-    "loop": ("libigl", "open3d", "pymeshlab", "trimesh"),
-    "catmull-clark": ("pyopensubdiv-c", "pyopensubdiv", "pymeshlab"),
+    "loop": ("libigl", "open3d", "pymeshlab", "trimesh", "luxel"),
+    "catmull-clark": ("pyopensubdiv-c", "pyopensubdiv", "pymeshlab", "luxel"),
     "simplify": ("meshoptimizer", "fast-simplification", "libigl-qslim", "libigl-decimate",
-                 "pymeshlab", "open3d"),
+                 "pymeshlab", "open3d", "luxel"),
 }
 DIST = {
     "libigl": "libigl", "libigl-qslim": "libigl", "libigl-decimate": "libigl",
@@ -406,6 +430,161 @@ def peer_simplify(tool, m, target):
 
 
 # ---------------------------------------------------------------------------------------------
+# luxel: the command-line tool on the same OBJ files, timed by the "seconds" it reports.
+
+
+PLY_TYPES = {"char": "i1", "int8": "i1", "uchar": "u1", "uint8": "u1", "short": "i2",
+             "int16": "i2", "ushort": "u2", "uint16": "u2", "int": "i4", "int32": "i4",
+             "uint": "u4", "uint32": "u4", "float": "f4", "float32": "f4", "double": "f8",
+             "float64": "f8"}
+
+
+def read_ply(path):
+    """Read a binary little-endian PLY file: return (V float64 Nx3, faces).
+
+    faces is an int64 array Mx3 or Mx4 when every face has 3 or 4 corners, else a list of lists.
+    Properties other than x, y, z and the face list (u, v, normals, ...) are read and dropped.
+    """
+    with open(path, "rb") as f:
+        data = f.read()
+    end = data.find(b"end_header")
+    if not data.startswith(b"ply") or end < 0:
+        raise ValueError(f"{path}: not a PLY file")
+    body = data.index(b"\n", end) + 1
+    elements, fmt = [], None
+    for line in data[:end].decode("ascii", "replace").splitlines():
+        w = line.split()
+        if not w or w[0] in ("ply", "comment", "obj_info"):
+            continue
+        if w[0] == "format":
+            fmt = w[1]
+        elif w[0] == "element":
+            elements.append((w[1], int(w[2]), []))
+        elif w[0] == "property":
+            props = elements[-1][2]
+            if w[1] == "list":
+                props.append((w[4], "<" + PLY_TYPES[w[2]], "<" + PLY_TYPES[w[3]]))
+            else:
+                props.append((w[2], "<" + PLY_TYPES[w[1]], None))
+    if fmt != "binary_little_endian":
+        raise ValueError(f"{path}: PLY format {fmt} (only binary_little_endian is read here)")
+    off, V, faces = body, None, None
+    for name, count, props in elements:
+        lists = [p for p in props if p[2] is not None]
+        if not lists:
+            dt = np.dtype([(p[0], p[1]) for p in props])
+            arr = np.frombuffer(data, dt, count, off)
+            off += count * dt.itemsize
+            if name == "vertex":
+                V = np.stack([arr["x"], arr["y"], arr["z"]], axis=1).astype(np.float64)
+            continue
+        # Assume every record has the list lengths of the first one, check, else read slowly.
+        fields, pos = [], off
+        for pname, t, item in props:
+            fields.append((pname, t) if item is None else (pname + "_n", t))
+            if item is not None:
+                n = int(np.frombuffer(data, t, 1, pos)[0]) if count else 0
+                fields.append((pname, item, (n,)))
+                pos += np.dtype(t).itemsize + n * np.dtype(item).itemsize
+            else:
+                pos += np.dtype(t).itemsize
+        dt = np.dtype(fields)
+        arr = None
+        if off + count * dt.itemsize <= len(data):
+            arr = np.frombuffer(data, dt, count, off)
+            n0 = {p[0]: arr.dtype[p[0]].shape[0] for p in lists}
+            if not all((arr[p[0] + "_n"] == n0[p[0]]).all() for p in lists):
+                arr = None
+        if arr is not None:
+            off += count * dt.itemsize
+            if name == "face":
+                key = "vertex_indices" if "vertex_indices" in arr.dtype.names else lists[0][0]
+                faces = np.asarray(arr[key], np.int64)
+            continue
+        rows = []
+        for _ in range(count):
+            rec = {}
+            for pname, t, item in props:
+                v = np.frombuffer(data, t, 1, off)[0]
+                off += np.dtype(t).itemsize
+                if item is not None:
+                    n = int(v)
+                    v = np.frombuffer(data, item, n, off).astype(np.int64).tolist()
+                    off += n * np.dtype(item).itemsize
+                rec[pname] = v
+            rows.append(rec)
+        if name == "face":
+            key = "vertex_indices" if rows and "vertex_indices" in rows[0] else lists[0][0]
+            faces = [r[key] for r in rows]
+    if V is None or faces is None:
+        raise ValueError(f"{path}: no vertex or face element")
+    return V, faces
+
+
+def luxel_version():
+    if not os.path.isfile(LUXEL):
+        raise FileNotFoundError(f"luxel binary {LUXEL} not found (build it with cargo build "
+                                "--release, or set LUXEL=/path/to/luxel)")
+    out = subprocess.run([LUXEL, "--version"], capture_output=True, text=True, check=True)
+    return out.stdout.split()[-1] if out.stdout.split() else None
+
+
+def peer_luxel(task, m, spec):
+    """luxel on the OBJ file: run() returns (JSON dict, its seconds); the parent times the wall."""
+    work = tempfile.mkdtemp(prefix="luxel-out-")
+    out_path = os.path.join(work, "out.ply")
+    if task == "simplify":
+        args = ["mesh", "simplify", m.path, out_path, "--faces", str(spec["target_faces"])]
+    else:
+        scheme = "loop" if task == "loop" else "catmull-clark"
+        args = ["mesh", "subdivide", m.path, out_path, "--scheme", scheme,
+                "--levels", str(spec["levels"])]
+    cmd = [LUXEL] + args + ["--json", "-q"]
+
+    def setup():
+        if os.path.exists(out_path):
+            os.remove(out_path)  # each run writes a new file
+
+    def run(_):
+        p = subprocess.run(cmd, stdout=subprocess.PIPE, stderr=subprocess.PIPE)
+        if p.returncode != 0:
+            raise RuntimeError(f"luxel exited with status {p.returncode}: "
+                               + p.stderr.decode(errors="replace").strip()[-1000:])
+        lines = [ln for ln in p.stdout.decode().splitlines() if ln.strip()]
+        js = json.loads(lines[-1])
+        return js, float(js["seconds"])
+
+    def finish(js):
+        try:
+            V, faces = read_ply(out_path)
+        finally:
+            import shutil
+            shutil.rmtree(work, ignore_errors=True)
+        r = dict(V=V, luxel_json=js)
+        if isinstance(faces, list):
+            r["F"] = fan(faces)
+            r["output_faces"] = len(faces)
+            r["note"] = f"output polygons of {sorted({len(f) for f in faces})} corners"
+        elif faces.shape[1] == 4:
+            r["Q"] = faces
+        else:
+            r["F"] = faces
+        n = len(faces)
+        if js.get("faces_after") is not None and js["faces_after"] != n:
+            r["note"] = f"JSON faces_after {js['faces_after']} but the PLY has {n} faces"
+        if task == "catmull-clark":
+            r["note"] = ((r.get("note") + "; ") if r.get("note") else "") + (
+                "carries the OBJ's UVs along (the others get positions only); the PLY's "
+                "vertices are split at UV seams")
+        return r
+    shown = " ".join(os.path.basename(a) if a in (m.path, out_path) else a for a in args)
+    return (setup, run, finish,
+            dict(api=f"luxel {shown} --json -q", self_timed=True, luxel_binary=LUXEL,
+                 luxel_binary_mtime=time.strftime("%Y-%m-%d %H:%M:%S",
+                                                  time.localtime(os.path.getmtime(LUXEL)))))
+
+
+# ---------------------------------------------------------------------------------------------
 # Surface distance (method in the module docstring).
 
 
@@ -471,34 +650,49 @@ def child(spec_path, result_path):
 def measure(spec):
     m = Mesh(spec["mesh_path"])
     task, tool, repeat = spec["task"], spec["tool"], spec["repeat"]
-    out = dict(version=version(DIST[tool]))
+    out = dict(version=luxel_version() if tool == "luxel" else version(DIST[tool]))
     if task == "loop":
         out.update(levels=spec["levels"], input_faces=len(m.tris))
-        setup, run, finish, info = peer_loop(tool, m, spec["levels"])
     elif task == "catmull-clark":
         out.update(levels=spec["levels"],
                    input_faces=len(m.quads) if m.quads is not None else len(m.faces))
+    else:
+        out.update(target_fraction=spec["target_fraction"], target_faces=spec["target_faces"],
+                   input_faces=len(m.tris))
+    if tool == "luxel":
+        setup, run, finish, info = peer_luxel(task, m, spec)
+    elif task == "loop":
+        setup, run, finish, info = peer_loop(tool, m, spec["levels"])
+    elif task == "catmull-clark":
         setup, run, finish, info = peer_cc(tool, m, spec["levels"])
     else:
-        target = spec["target_faces"]
-        out.update(target_fraction=spec["target_fraction"], target_faces=target,
-                   input_faces=len(m.tris))
-        setup, run, finish, info = peer_simplify(tool, m, target)
+        setup, run, finish, info = peer_simplify(tool, m, spec["target_faces"])
+    # self_timed: run() returns (result, seconds it measured itself); the wall time around the
+    # call is kept apart (seconds_wall_*).
+    self_timed = info.pop("self_timed", False)
     out.update(info)
-    secs, cpu = [], 0.0
+    secs, walls, cpu = [], [], 0.0
     result = None
     for _ in range(repeat):
         state = setup()
         result = None  # free the previous output before the next run
-        c0 = time.process_time()
+        c0 = time.process_time() + children_cpu_seconds()
         t0 = time.perf_counter()
         result = run(state)
         t1 = time.perf_counter()
-        cpu += time.process_time() - c0
-        secs.append(t1 - t0)
+        cpu += time.process_time() + children_cpu_seconds() - c0
+        walls.append(t1 - t0)
+        if self_timed:
+            result, s = result
+            secs.append(s)
+        else:
+            secs.append(t1 - t0)
     out["seconds_median"] = statistics.median(secs)
     out["seconds_all"] = secs
-    out["cpu_per_wall"] = cpu / sum(secs) if sum(secs) > 0 else None
+    if self_timed:
+        out["seconds_wall_median"] = statistics.median(walls)
+        out["seconds_wall_all"] = walls
+    out["cpu_per_wall"] = cpu / sum(walls) if sum(walls) > 0 else None
     r = finish(result)
     Vout = np.asarray(r.pop("V"), np.float64)
     Q = r.pop("Q", None)
@@ -582,6 +776,11 @@ def plan(args, meshes_dir, work):
         path = os.path.join(meshes_dir, mesh)
         order = [t for t in TOOLS[task] if tools is None or t in tools]
         ref_tool = TOOLS[task][0] if ref_key else None
+        if ref_key and not args.no_distances and order and ref_tool not in order:
+            # The reference surface for the others' vs-ref numbers: once, untimed, no row.
+            specs.append(dict(task=task, tool=ref_tool, mesh=mesh, mesh_path=path, repeat=1,
+                              samples=0, ref_only=True,
+                              save_ref=os.path.join(work, f"ref-{ref_key}.npz"), **extra))
         for tool in order:
             s = dict(task=task, tool=tool, mesh=mesh, mesh_path=path, repeat=args.repeat,
                      samples=0 if args.no_distances else args.samples, **extra)
@@ -592,7 +791,7 @@ def plan(args, meshes_dir, work):
                 ref_path = os.path.join(work, f"ref-{ref_key}.npz")
                 if tool == ref_tool:
                     s["save_ref"] = ref_path
-                elif ref_tool in order:
+                else:
                     s["ref"], s["ref_tool"] = ref_path, ref_tool
             specs.append(s)
 
@@ -641,8 +840,9 @@ def fmt(x, spec):
 
 def table(rows):
     head = ("| task | mesh | tool | version | in faces | target | out faces | median s "
-            "| runs min–max s | CPU/wall | others | RMS/diag | Hausdorff/diag | vs ref RMS | vs ref Hd |")
-    lines = [head, "|" + "---|" * 15]
+            "| runs min–max s | whole cmd s | CPU/wall | others | RMS/diag | Hausdorff/diag "
+            "| vs ref RMS | vs ref Hd |")
+    lines = [head, "|" + "---|" * 16]
     for r in rows:
         if r["task"] == "simplify":
             task = f"simplify {r.get('target_fraction', 0) * 100:g}%"
@@ -657,7 +857,8 @@ def table(rows):
             task, r["mesh"], r["tool"], str(r.get("version") or "–"),
             fmt(r.get("input_faces"), ","), fmt(r.get("target_faces"), ","),
             out if isinstance(out, str) else fmt(out, ","),
-            fmt(r.get("seconds_median"), ".3f"), span, fmt(r.get("cpu_per_wall"), ".2f"),
+            fmt(r.get("seconds_median"), ".3f"), span, fmt(r.get("seconds_wall_median"), ".3f"),
+            fmt(r.get("cpu_per_wall"), ".2f"),
             fmt(r.get("other_cpus_busy"), ".2f"),
             fmt(r.get("rms_rel"), ".2e"), fmt(r.get("hausdorff_rel"), ".2e"),
             fmt(r.get("rms_rel_vs_ref"), ".2e"), fmt(r.get("hausdorff_rel_vs_ref"), ".2e"),
@@ -702,7 +903,7 @@ def main():
           f"numpy {mach['numpy']}; {mach['date']}; load average {load0[0]:.2f} "
           f"{load0[1]:.2f} {load0[2]:.2f}; repeat {args.repeat}, samples {args.samples}",
           file=info, flush=True)
-    rows = []
+    rows, ref_failed = [], []
     with tempfile.TemporaryDirectory(prefix="luxel-mesh-peers-") as work:
         specs = plan(args, args.meshes_dir, work)
         for i, spec in enumerate(specs):
@@ -712,6 +913,14 @@ def main():
             r = run_child(spec, work, i, args.timeout)
             wall = time.perf_counter() - t0
             busy1, kids1 = busy_cpu_seconds(), children_cpu_seconds()
+            if spec.get("ref_only"):
+                status = (f"failed: {r['error']}" if r.get("error")
+                          else f"{r['seconds_median']:.3f} s")
+                print(f"  [{i + 1}/{len(specs)}] {r['task']} {r['mesh']} {r['tool']}: reference "
+                      f"only (untimed, no row), {status}", file=sys.stderr, flush=True)
+                if r.get("error"):
+                    ref_failed.append(r)
+                continue
             r["machine"] = mach
             r["load_avg_1min_before"] = round(load, 2)
             if busy0 is not None and busy1 is not None and wall > 0:
@@ -727,10 +936,13 @@ def main():
     print(file=info)
     print(table(rows), file=info)
     failed = [r for r in rows if r.get("error")]
-    if failed:
+    if failed or ref_failed:
         print("\nfailed:", file=info)
         for r in failed:
             print(f"  {r['task']} {r['mesh']} {r['tool']}: {r['error']}", file=info)
+        for r in ref_failed:
+            print(f"  {r['task']} {r['mesh']} {r['tool']} (reference only, so no vs-ref "
+                  f"numbers): {r['error']}", file=info)
     print(f"\nload average at the end: {load1[0]:.2f} {load1[1]:.2f} {load1[2]:.2f}", file=info)
     if args.json:
         for r in rows:
