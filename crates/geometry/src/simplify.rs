@@ -27,9 +27,10 @@
 //! - **Attributes.** Per-vertex data (uvs and normals per vertex, colours, alphas, weights) of
 //!   a merged vertex is interpolated along the edge. Per-corner uvs and normals (OBJ `vt`,
 //!   `vn`) are kept as they are on seams: a vertex whose corners use more than one uv or normal
-//!   keeps its place and its values (a neighbour off the seam may collapse into it, its faces
-//!   taking the seam vertex's value on their side), so seams never tear; elsewhere a vertex
-//!   has one value, interpolated like per-vertex data.
+//!   collapses only into another seam vertex, onto it, along the seam (its faces taking the
+//!   other vertex's value on their side of the seam); a neighbour off the seam may collapse
+//!   into it likewise. So seams never tear and keep their values; elsewhere a vertex has one
+//!   value, interpolated like per-vertex data.
 //!
 //! Non-manifold vertices (separate fans touching) keep their place, and each fan around them
 //! is simplified; vertices that no face uses are dropped (and counted) unless a line or point
@@ -519,10 +520,11 @@ pub fn simplify_with_progress(
         }
     }
 
-    // Pinned vertices keep their place (non-manifold; boundary with lock_boundary; on a uv or
-    // normal seam): a neighbour may collapse into one, never it into a neighbour.
+    // Fixed vertices keep their place (non-manifold; boundary with lock_boundary): a neighbour
+    // may collapse into one, never it into a neighbour. Seam vertices (a uv or normal seam)
+    // keep their per-corner values: they collapse only into another seam vertex, onto it.
     let non_manifold = topo.non_manifold_vertices(corners, nv);
-    let mut pinned: Vec<bool> = (0..nv)
+    let fixed: Vec<bool> = (0..nv)
         .map(|v| non_manifold[v] || (options.lock_boundary && boundary[v]))
         .collect();
     let mut seam = vec![false; nv];
@@ -541,14 +543,11 @@ pub fn simplify_with_progress(
             }
         }
     }
-    for v in 0..nv {
-        pinned[v] |= seam[v];
-    }
-    let pinned = pinned;
+    let seam = seam;
     // The attribute index of every face corner, kept up to date at seam vertices (elsewhere
     // a vertex has one value, `corner_value`).
     let mut corner_index: [Option<Vec<u32>>; 2] = corner_attrs.map(|a| a.map(<[u32]>::to_vec));
-    let locked_vertices = (0..nv).filter(|&v| pinned[v]).count();
+    let locked_vertices = (0..nv).filter(|&v| fixed[v] || seam[v]).count();
 
     let mut data = vertex_data(mesh);
     let mut values_uv: Vec<Point2> = mesh.uvs().values().to_vec();
@@ -578,15 +577,25 @@ pub fn simplify_with_progress(
                      version: &[u32]|
      -> Option<Candidate> {
         let (xi, yi) = (x as usize, y as usize);
-        if pinned[xi] && pinned[yi] {
+        let (fx, fy) = (fixed[xi], fixed[yi]);
+        // A seam vertex goes only into another seam vertex.
+        let seam_off_seam = |s: usize, t: usize| seam[s] && !seam[t];
+        if (fx && fy) || (fy && seam_off_seam(xi, yi)) || (fx && seam_off_seam(yi, xi)) {
             return None;
         }
         let q = quad[xi].add(&quad[yi]);
         let (px, py) = (pos[xi], pos[yi]);
-        let (a, b, v) = if pinned[xi] {
+        let (a, b, v) = if fx || (seam[xi] && !seam[yi]) {
             (y, x, px)
-        } else if pinned[yi] {
+        } else if fy || (seam[yi] && !seam[xi]) {
             (x, y, py)
+        } else if seam[xi] {
+            // Both on seams: onto whichever end costs less.
+            if q.eval(px) <= q.eval(py) {
+                (y, x, px)
+            } else {
+                (x, y, py)
+            }
         } else {
             let mid = [0, 1, 2].map(|i| 0.5 * (px[i] + py[i]));
             let edge2 = dot(sub(py, px), sub(py, px));
@@ -696,7 +705,7 @@ pub fn simplify_with_progress(
         // take the last faces of a fan (at a non-manifold vertex) or a whole component: keep
         // it and remove the other, if that one may go.
         if degree[a] as usize == k {
-            if pinned[b] || degree[b] as usize == k {
+            if fixed[b] || (seam[b] && !seam[a]) || degree[b] as usize == k {
                 continue;
             }
             std::mem::swap(&mut c.a, &mut c.b);
@@ -742,23 +751,36 @@ pub fn simplify_with_progress(
         if common != k {
             continue;
         }
-        // Into a seam vertex: the faces that move take its value on their side of the seam,
-        // which the edge's faces must agree on.
-        let mut seam_value = [NO_INDEX; 2];
+        // Into a seam vertex: each face that moves takes the seam vertex's value on its side
+        // of the seam, read off the edge's face on that side; a face whose side has no edge
+        // face (a junction of seams, or the seam leaving elsewhere) refuses the collapse.
+        let mut side_map = [[(NO_INDEX, NO_INDEX); 2]; 2];
         if seam[b] {
-            let mut agree = true;
+            let mut ok = true;
             for (kk, ids) in corner_index.iter().enumerate() {
                 let Some(ids) = ids else { continue };
-                let at_b = |f: u32| {
-                    let j = tris[f as usize].iter().position(|&w| w == c.b).unwrap_or(0);
+                let at = |f: u32, v: u32| {
+                    let j = tris[f as usize].iter().position(|&w| w == v).unwrap_or(0);
                     ids[3 * f as usize + j]
                 };
-                seam_value[kk] = at_b(shared[0]);
-                if k == 2 && at_b(shared[1]) != seam_value[kk] {
-                    agree = false;
+                for (m, &f) in side_map[kk].iter_mut().zip(&shared[..k]) {
+                    *m = (at(f, c.a), at(f, c.b));
+                }
+                if k == 2
+                    && side_map[kk][0].0 == side_map[kk][1].0
+                    && side_map[kk][0].1 != side_map[kk][1].1
+                {
+                    ok = false;
+                }
+                let mapped = |u: u32| side_map[kk][..k].iter().any(|&(x, _)| x == u);
+                if vfaces[a]
+                    .iter()
+                    .any(|&f| !shared[..k].contains(&f) && !mapped(at(f, c.a)))
+                {
+                    ok = false;
                 }
             }
-            if !agree {
+            if !ok {
                 continue;
             }
         }
@@ -824,9 +846,13 @@ pub fn simplify_with_progress(
                     if *w == c.a {
                         *w = c.b;
                         if seam[b] {
-                            for (ids, &value) in corner_index.iter_mut().zip(&seam_value) {
+                            for (ids, map) in corner_index.iter_mut().zip(&side_map) {
                                 if let Some(ids) = ids {
-                                    ids[3 * f as usize + j] = value;
+                                    let u = ids[3 * f as usize + j];
+                                    if let Some(&(_, to)) = map[..k].iter().find(|&&(x, _)| x == u)
+                                    {
+                                        ids[3 * f as usize + j] = to;
+                                    }
                                 }
                             }
                         }

@@ -254,9 +254,18 @@ fn uv_seams_are_kept_and_uvs_follow() {
     let r = run(&seamed, SimplifyTarget::Faces(8));
     assert_sound(&seamed, &r.mesh);
     assert!(r.locked_vertices >= 9);
-    // The seam's 9 vertices are all still there, at x = 4.
-    let seam = r.mesh.positions().iter().filter(|q| q.x == 4.0).count();
-    assert_eq!(seam, 9);
+    // The seam (straight, so collapsing along it costs nothing) keeps its two ends, and
+    // every face stays on one side of it.
+    for end in [Point3::new(4.0, 0.0, 0.0), Point3::new(4.0, 8.0, 0.0)] {
+        assert!(r.mesh.positions().contains(&end), "{end:?}");
+    }
+    for f in 0..r.mesh.num_faces() {
+        let xs: Vec<f32> = r.mesh.face_points(f).map(|p| p.x).collect();
+        assert!(
+            xs.iter().all(|&x| x <= 4.0) || xs.iter().all(|&x| x >= 4.0),
+            "{xs:?}"
+        );
+    }
     // Every corner has a uv, and each uv is its position's (the mapping is linear and the
     // grid flat, so interpolation is exact), left or right of the seam.
     let Attribute::PerCorner { values, indices } = r.mesh.uvs() else {
@@ -266,6 +275,13 @@ fn uv_seams_are_kept_and_uvs_follow() {
         let p = r.mesh.positions()[r.mesh.corner_positions()[c] as usize];
         let t = values[i as usize];
         let u = t.x - p.x / 8.0;
+        // The right half's values are offset by 1 (at x = 4 either, by the face's side).
+        let f = c / 3;
+        let right = r.mesh.face_points(f).map(|q| q.x).sum::<f32>() / 3.0 > 4.0;
+        assert!(
+            (u - if right { 1.0 } else { 0.0 }).abs() < 1e-5,
+            "{t:?} at {p:?}"
+        );
         assert!(
             (u.abs() < 1e-5 || (u - 1.0).abs() < 1e-5) && (t.y - p.y / 8.0).abs() < 1e-5,
             "{t:?} at {p:?}"
