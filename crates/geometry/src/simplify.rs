@@ -580,7 +580,7 @@ pub fn simplify_with_progress(
         let (fx, fy) = (fixed[xi], fixed[yi]);
         // A seam vertex goes only into another seam vertex.
         let seam_off_seam = |s: usize, t: usize| seam[s] && !seam[t];
-        if (fx && fy) || (fy && seam_off_seam(xi, yi)) || (fx && seam_off_seam(yi, xi)) {
+        if (fy && (fx || seam_off_seam(xi, yi))) || (fx && seam_off_seam(yi, xi)) {
             return None;
         }
         let q = quad[xi].add(&quad[yi]);
