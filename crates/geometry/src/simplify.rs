@@ -490,7 +490,11 @@ pub fn simplify_with_progress(
         })
         .collect();
     let mut quad = vec![Quadric::default(); nv];
-    let mut vfaces: Vec<Vec<u32>> = vec![Vec::new(); nv];
+    let mut counts = vec![0usize; nv];
+    for &v in corners {
+        counts[v as usize] += 1;
+    }
+    let mut vfaces: Vec<Vec<u32>> = counts.iter().map(|&n| Vec::with_capacity(n)).collect();
     for (f, t) in tris.iter().enumerate() {
         for &v in t {
             quad[v as usize] = quad[v as usize].add(&face_planes[f]);

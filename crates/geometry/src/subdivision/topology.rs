@@ -9,6 +9,7 @@
 use super::SubdivisionError;
 use crate::connectivity::{entry_corner, face_of_corner, has_repeated_vertex, EdgeTable, Wedges};
 use crate::mesh::NO_INDEX;
+use rayon::prelude::*;
 
 /// The edges of a mesh whose edges each have one or two faces.
 pub(crate) struct Topology {
@@ -155,7 +156,27 @@ pub(crate) fn check_faces(face_starts: &[u32], corners: &[u32]) -> Result<(), Su
         sorted[s..e].sort_unstable();
     }
     // Duplicates: faces sorted by their sorted vertex lists; equal neighbours are the same
-    // face twice (in any order or orientation).
+    // face twice (in any order or orientation). Triangles sort as packed keys, in parallel.
+    if corners.len() == 3 * nf {
+        let mut keys: Vec<(u128, u32)> = sorted
+            .chunks_exact(3)
+            .enumerate()
+            .map(|(f, t)| {
+                let k = (u128::from(t[0]) << 64) | (u128::from(t[1]) << 32) | u128::from(t[2]);
+                (k, f as u32)
+            })
+            .collect();
+        keys.par_sort_unstable();
+        if let Some(w) = keys.windows(2).find(|w| w[0].0 == w[1].0) {
+            let (first, f) = (w[0].1 as usize, w[1].1 as usize);
+            return Err(SubdivisionError::DuplicateFace {
+                face: f,
+                first,
+                vertices: corners[3 * f..3 * f + 3].to_vec(),
+            });
+        }
+        return Ok(());
+    }
     let mut order: Vec<u32> = (0..nf as u32).collect();
     let face =
         |f: u32| &sorted[face_starts[f as usize] as usize..face_starts[f as usize + 1] as usize];
