@@ -719,6 +719,13 @@ fn bad_input_is_refused_with_the_place() {
     };
     assert_eq!(faces, 20 * 4u64.pow(16));
     assert!(bytes > 8 << 30);
+    // A level count of billions is refused at once.
+    let t = std::time::Instant::now();
+    assert!(matches!(
+        subdivide(&icosahedron(), Scheme::Loop, u32::MAX, &o),
+        Err(SubdivisionError::TooLarge { .. })
+    ));
+    assert!(t.elapsed().as_secs() < 1);
     let small = SubdivisionOptions {
         memory_limit: 1 << 20,
         ..opts()

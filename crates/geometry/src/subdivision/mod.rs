@@ -520,6 +520,10 @@ fn corners_after(scheme: Scheme, levels: u32, c: usize, f: usize) -> u64 {
     let mut n = [0.0, 0.0, f as f64, c as f64];
     for _ in 0..levels {
         n = next_counts(scheme, n);
+        // Far past any limit: stop counting (a level count of billions must not take long).
+        if n[3] > 1e30 {
+            break;
+        }
     }
     n[3].min(u64::MAX as f64) as u64
 }
@@ -530,6 +534,9 @@ fn estimate_from(scheme: Scheme, levels: u32, counts: [usize; 4], level: &Level)
     for _ in 0..levels {
         prev = n;
         n = next_counts(scheme, n);
+        if n[3] > 1e30 {
+            break;
+        }
     }
     let d = level.layout.stride as f64;
     let attrs = f64::from(u8::from(level.uvs.is_some()) + u8::from(level.normals.is_some()));
