@@ -270,26 +270,34 @@ struct Candidate {
     error: f64,
 }
 
-/// A [`Candidate`] in the queue: its cost and vertices only (24 bytes; the position is
-/// computed again when it comes out valid).
+/// A [`Candidate`] in the queue: its cost and vertices only (16 bytes, so more of the heap
+/// stays in cache; the position is computed again when it comes out valid).
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
 struct Queued {
-    /// The cost's bits: costs are at least 0, so their bits order as the costs do.
-    cost: u64,
+    /// The cost as `f32` bits: costs are at least 0, so their bits order as the costs do
+    /// (ties at `f32` resolution go by vertex index).
+    cost: u32,
     a: u32,
     b: u32,
-    va: u32,
-    vb: u32,
+    /// The low 16 bits of the two vertices' versions when queued. An entry is stale when
+    /// either differs; a version that moved on by a multiple of 65,536 would pass as current,
+    /// which is harmless: the collapse is computed afresh from the current quadrics.
+    versions: u32,
+}
+
+/// The versions of two vertices as [`Queued::versions`] stores them.
+#[inline]
+fn pack_versions(va: u32, vb: u32) -> u32 {
+    (va & 0xffff) | (vb << 16)
 }
 
 impl From<&Candidate> for Queued {
     fn from(c: &Candidate) -> Self {
         Self {
-            cost: c.cost.to_bits(),
+            cost: (c.cost as f32).to_bits(),
             a: c.a,
             b: c.b,
-            va: c.va,
-            vb: c.vb,
+            versions: pack_versions(c.va, c.vb),
         }
     }
 }
@@ -667,7 +675,10 @@ pub fn simplify_with_progress(
             break;
         }
         let (mut a, mut b) = (e.a as usize, e.b as usize);
-        if !vertex_alive[a] || !vertex_alive[b] || version[a] != e.va || version[b] != e.vb {
+        if !vertex_alive[a]
+            || !vertex_alive[b]
+            || pack_versions(version[a], version[b]) != e.versions
+        {
             continue;
         }
         // Valid: the quadrics are as they were, so this is the same collapse again.
