@@ -76,14 +76,7 @@ pub(super) fn step(level: &Level, topo: &Topology, sharpness: &[f32]) -> Level {
 
     // Vertex points: sums of the neighbours and of the faces' points.
     let ve: Vec<VertexEdges> = level.vertex_edges(topo, sharpness);
-    let mut sums = vec![0f64; nv * d];
-    for &[a, b] in &topo.edges {
-        let (a, b) = (a as usize * d, b as usize * d);
-        for j in 0..d {
-            sums[a + j] += data[b + j];
-            sums[b + j] += data[a + j];
-        }
-    }
+    let sums = level.neighbour_sums(topo);
     let mut face_sums = vec![0f64; nv * d];
     let mut face_count = vec![0u32; nv];
     for (c, &v) in corners.iter().enumerate() {

@@ -80,14 +80,7 @@ pub(super) fn step(
 
     // Vertex points.
     let ve: Vec<VertexEdges> = level.vertex_edges(topo, sharpness);
-    let mut sums = vec![0f64; nv * d];
-    for &[a, b] in &topo.edges {
-        let (a, b) = (a as usize * d, b as usize * d);
-        for j in 0..d {
-            sums[a + j] += data[b + j];
-            sums[b + j] += data[a + j];
-        }
-    }
+    let sums = level.neighbour_sums(topo);
     vertex_out.par_chunks_mut(d).enumerate().for_each(|(v, o)| {
         let n = ve[v].valence;
         let smooth = |o: &mut [f64]| {

@@ -317,6 +317,20 @@ impl Level {
         ve
     }
 
+    /// The sum of every vertex's neighbours' data (stride `layout.stride`), over its edges.
+    fn neighbour_sums(&self, topo: &Topology) -> Vec<f64> {
+        let d = self.layout.stride;
+        let mut sums = vec![0f64; self.data.len()];
+        for &[a, b] in &topo.edges {
+            let (a, b) = (a as usize * d, b as usize * d);
+            for j in 0..d {
+                sums[a + j] += self.data[b + j];
+                sums[b + j] += self.data[a + j];
+            }
+        }
+        sums
+    }
+
     /// The tags, corners and pins of the child level, whose edge points are numbered from
     /// `num_vertices()` in edge order and whose other new vertices follow them.
     fn child_tags(
