@@ -227,13 +227,9 @@ impl Quadric {
         // Cofactors of the symmetric matrix [a b c; b d e; c e f].
         let (c00, c01, c02) = (d * f - e * e, c * e - b * f, b * e - c * d);
         let det = a * c00 + b * c01 + c * c02;
-        let norm = a
-            .abs()
-            .max(d.abs())
-            .max(f.abs())
-            .max(b.abs())
-            .max(c.abs())
-            .max(e.abs());
+        // (The matrix is a sum of plane quadrics, positive semi-definite, so no entry exceeds
+        // the largest diagonal one.)
+        let norm = a.max(d).max(f);
         // (Written so that a NaN determinant also fails.)
         if det.abs().partial_cmp(&(1e-10 * norm * norm * norm)) != Some(Ordering::Greater) {
             return None;
@@ -279,22 +275,17 @@ struct Candidate {
     error: f64,
 }
 
-/// A [`Candidate`] in the queue: its cost and vertices only (16 bytes, so more of the queue
-/// stays in cache; the position is computed again when it comes out valid).
-#[derive(Clone, Copy, Debug, PartialEq, Eq)]
-struct Queued {
-    /// The cost as `f32` bits: costs are at least 0, so their bits order as the costs do
-    /// (ties at `f32` resolution go by vertex index).
-    cost: u32,
-    a: u32,
-    b: u32,
-    /// The low 16 bits of the two vertices' versions when queued. An entry is stale when
-    /// either differs; a version that moved on by a multiple of 65,536 would pass as current,
-    /// which is harmless: the collapse is computed afresh from the current quadrics.
-    versions: u32,
-}
+/// A [`Candidate`] in the queue: its cost and vertices only, packed in one `u128` whose
+/// order is the queue's (cheapest first, ties by vertex indices, so that the order is
+/// deterministic). From the top: the cost as `f32` bits (costs are at least 0, so their bits
+/// order as the costs do), `a`, `b`, and the low 16 bits of the two vertices' versions when
+/// queued. An entry is stale when either version differs; one that moved on by a multiple
+/// of 65,536 would pass as current, which is harmless: the collapse is computed afresh from
+/// the current quadrics. The position is computed again when an entry comes out valid.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, PartialOrd, Ord)]
+struct Queued(u128);
 
-/// The versions of two vertices as [`Queued::versions`] stores them.
+/// The versions of two vertices as [`Queued`] stores them.
 #[inline]
 fn pack_versions(va: u32, vb: u32) -> u32 {
     (va & 0xffff) | (vb << 16)
@@ -302,22 +293,74 @@ fn pack_versions(va: u32, vb: u32) -> u32 {
 
 impl From<&Candidate> for Queued {
     fn from(c: &Candidate) -> Self {
-        Self {
-            cost: (c.cost as f32).to_bits(),
-            a: c.a,
-            b: c.b,
-            versions: pack_versions(c.va, c.vb),
-        }
+        let cost = (c.cost as f32).to_bits();
+        Self(
+            (u128::from(cost) << 96)
+                | (u128::from(c.a) << 64)
+                | (u128::from(c.b) << 32)
+                | u128::from(pack_versions(c.va, c.vb)),
+        )
     }
 }
 
 impl Queued {
-    /// The order of the queue: cheapest first, ties by vertex indices, so that the order is
-    /// deterministic.
+    /// The top 16 bits of the cost (its exponent and 7 bits of mantissa), which
+    /// [`sort_by_cost`] sorts by first.
     #[inline]
-    fn key(&self) -> u128 {
-        (u128::from(self.cost) << 64) | (u128::from(self.a) << 32) | u128::from(self.b)
+    fn bucket(self) -> usize {
+        (self.0 >> 112) as usize
     }
+
+    #[inline]
+    fn a(self) -> u32 {
+        (self.0 >> 64) as u32
+    }
+
+    #[inline]
+    fn b(self) -> u32 {
+        (self.0 >> 32) as u32
+    }
+
+    #[inline]
+    fn versions(self) -> u32 {
+        self.0 as u32
+    }
+}
+
+/// Sorts queue entries into the queue's order: a counting sort on [`Queued::bucket`] (linear
+/// time), then each bucket by the whole key, so that the order is that of a full sort (ties
+/// at `f32` resolution by vertex index, whatever the thread count). The whole key matters:
+/// among the many collapses of equal cost on a flat region, an arbitrary order can leave
+/// more triangles at zero error than the index order does.
+fn sort_by_cost(v: &mut Vec<Queued>) {
+    // (Below this the 65,536 counters cost more than a comparison sort.)
+    if v.len() < 1 << 14 {
+        v.sort_unstable();
+        return;
+    }
+    let mut at = vec![0u32; (1 << 16) + 1];
+    for e in v.iter() {
+        at[e.bucket() + 1] += 1;
+    }
+    for i in 0..1 << 16 {
+        at[i + 1] += at[i];
+    }
+    let mut out = vec![Queued(0); v.len()];
+    for &e in v.iter() {
+        let k = e.bucket();
+        out[at[k] as usize] = e;
+        at[k] += 1;
+    }
+    // Then each bucket by the whole key (`at[k]` now ends bucket k).
+    let mut start = 0;
+    for &end in &at[..1 << 16] {
+        let end = end as usize;
+        if end > start + 1 {
+            out[start..end].sort_unstable();
+        }
+        start = start.max(end);
+    }
+    *v = out;
 }
 
 /// A pass takes the cheapest 1 in `BATCH_DIVISOR` entries of the queue (see the module
@@ -327,7 +370,7 @@ const BATCH_DIVISOR: usize = 16;
 /// The fewest entries a pass takes, so that a short queue ends in few passes.
 const MIN_BATCH: usize = 256;
 
-/// [`Vert::meta`] flags above the version bits.
+/// [`State::meta`] flags above the version bits.
 const FIXED: u32 = 1 << 24;
 const SEAM: u32 = 1 << 25;
 const BOUNDARY: u32 = 1 << 26;
@@ -345,20 +388,6 @@ struct Vert {
     start: u32,
     len: u32,
     cap: u32,
-    /// The version (low 24 bits, wrapping) and the flags.
-    meta: u32,
-}
-
-impl Vert {
-    #[inline]
-    fn has(&self, flag: u32) -> bool {
-        self.meta & flag != 0
-    }
-
-    #[inline]
-    fn version(&self) -> u32 {
-        self.meta & VERSION
-    }
 }
 
 /// Vertices renumbered along a Morton curve and faces by their first vertex, so that
@@ -446,8 +475,13 @@ enum Attempt {
 /// The mesh being simplified, in [`Order`]'s numbering.
 struct State {
     verts: Vec<Vert>,
+    /// Each vertex's version (low 24 bits, wrapping) and flags: apart from [`Vert`], so that
+    /// checking queue entries for staleness stays in the cache.
+    meta: Vec<u32>,
     /// The face lists of the vertices (see [`Vert::start`]).
     lists: Vec<u32>,
+    /// The words of `lists` no vertex uses.
+    abandoned: usize,
     tris: Vec<[u32; 3]>,
     face_alive: Vec<bool>,
     alive_faces: usize,
@@ -473,6 +507,16 @@ struct State {
 }
 
 impl State {
+    #[inline]
+    fn has(&self, v: usize, flag: u32) -> bool {
+        self.meta[v] & flag != 0
+    }
+
+    #[inline]
+    fn version(&self, v: usize) -> u32 {
+        self.meta[v] & VERSION
+    }
+
     /// The faces of `v`.
     #[inline]
     fn faces(&self, v: usize) -> &[u32] {
@@ -502,26 +546,22 @@ impl State {
             self.lists.resize(start + cap, NO_INDEX);
             self.verts[v].start = idx(start);
             self.verts[v].cap = idx(cap);
+            self.abandoned += x.cap as usize;
         }
         let s = (self.verts[v].start + self.verts[v].len) as usize;
         self.lists[s..s + faces.len()].copy_from_slice(faces);
         self.verts[v].len = idx(need);
     }
 
-    /// Rewrites the lists contiguously once the moved-out space outgrows the live space.
+    /// Rewrites the lists contiguously once the space left behind (by lists that moved, and
+    /// by removed vertices) outgrows the space in use.
     fn compact_lists(&mut self) {
-        let live: usize = self
-            .verts
-            .iter()
-            .filter(|v| !v.has(DEAD))
-            .map(|v| v.cap as usize)
-            .sum();
-        if self.lists.len() <= 2 * live + 1024 {
+        if self.abandoned <= self.lists.len() / 2 + 1024 {
             return;
         }
-        let mut lists = Vec::with_capacity(live);
-        for v in &mut self.verts {
-            if v.has(DEAD) {
+        let mut lists = Vec::with_capacity(self.lists.len() - self.abandoned);
+        for (v, &m) in self.verts.iter_mut().zip(&self.meta) {
+            if m & DEAD != 0 {
                 (v.start, v.len, v.cap) = (0, 0, 0);
                 continue;
             }
@@ -531,6 +571,7 @@ impl State {
             lists.resize(lists.len() + (v.cap - v.len) as usize, NO_INDEX);
         }
         self.lists = lists;
+        self.abandoned = 0;
     }
 
     fn next_stamp(&mut self) -> u32 {
@@ -545,8 +586,9 @@ impl State {
     /// The collapse of edge (x, y): which vertex goes, where the other ends up, its cost.
     fn candidate(&self, x: u32, y: u32) -> Option<Candidate> {
         let (vx, vy) = (&self.verts[x as usize], &self.verts[y as usize]);
-        let (fx, fy) = (vx.has(FIXED), vy.has(FIXED));
-        let (sx, sy) = (vx.has(SEAM), vy.has(SEAM));
+        let (mx, my) = (self.meta[x as usize], self.meta[y as usize]);
+        let (fx, fy) = (mx & FIXED != 0, my & FIXED != 0);
+        let (sx, sy) = (mx & SEAM != 0, my & SEAM != 0);
         // A seam vertex goes only into another seam vertex.
         if (fy && (fx || (sx && !sy))) || (fx && sy && !sx) {
             return None;
@@ -597,8 +639,8 @@ impl State {
             cost,
             a,
             b,
-            va: self.verts[a as usize].version(),
-            vb: self.verts[b as usize].version(),
+            va: self.version(a as usize),
+            vb: self.version(b as usize),
             v,
             error,
         })
@@ -607,8 +649,8 @@ impl State {
     /// Whether a queued entry still describes the current vertices.
     #[inline]
     fn current(&self, e: &Queued) -> bool {
-        let (va, vb) = (&self.verts[e.a as usize], &self.verts[e.b as usize]);
-        !va.has(DEAD) && !vb.has(DEAD) && pack_versions(va.version(), vb.version()) == e.versions
+        let (ma, mb) = (self.meta[e.a() as usize], self.meta[e.b() as usize]);
+        (ma | mb) & DEAD == 0 && pack_versions(ma & VERSION, mb & VERSION) == e.versions()
     }
 
     /// Collapses the edge of queue entry `e` if it is current and allowed.
@@ -618,7 +660,7 @@ impl State {
             return Attempt::Refused;
         }
         // Current: the quadrics are as they were, so this is the same collapse again.
-        let Some(mut c) = self.candidate(e.a, e.b) else {
+        let Some(mut c) = self.candidate(e.a(), e.b()) else {
             return Attempt::Refused;
         };
         if c.error > self.max_error {
@@ -653,15 +695,17 @@ impl State {
         // take the last faces of a fan (at a non-manifold vertex) or a whole component: keep
         // it and remove the other, if that one may go.
         if self.verts[a].len as usize == k {
-            let (va, vb) = (&self.verts[a], &self.verts[b]);
-            if vb.has(FIXED) || (vb.has(SEAM) && !va.has(SEAM)) || vb.len as usize == k {
+            if self.has(b, FIXED)
+                || (self.has(b, SEAM) && !self.has(a, SEAM))
+                || self.verts[b].len as usize == k
+            {
                 return Attempt::Refused;
             }
             std::mem::swap(&mut c.a, &mut c.b);
             std::mem::swap(&mut a, &mut b);
         }
         // Two boundaries joined through an interior edge would pinch the surface.
-        if k == 2 && self.verts[a].has(BOUNDARY) && self.verts[b].has(BOUNDARY) {
+        if k == 2 && self.has(a, BOUNDARY) && self.has(b, BOUNDARY) {
             return Attempt::Refused;
         }
         if !self.link_condition(a, b, k) {
@@ -723,7 +767,7 @@ impl State {
     /// edge face (a junction of seams, or the seam leaving elsewhere).
     fn seam_sides(&self, a: usize, b: usize, shared: &[u32]) -> Option<SideMap> {
         let mut side_map = [[(NO_INDEX, NO_INDEX); 2]; 2];
-        if !self.verts[b].has(SEAM) {
+        if !self.has(b, SEAM) {
             return Some(side_map);
         }
         let k = shared.len();
@@ -798,7 +842,7 @@ impl State {
             self.unlist(o as usize, f);
             self.unlist(b, f);
         }
-        let seam_b = self.verts[b].has(SEAM);
+        let seam_b = self.has(b, SEAM);
         let mut moved = std::mem::take(&mut self.scratch);
         moved.clear();
         for i in 0..self.verts[a].len as usize {
@@ -828,6 +872,8 @@ impl State {
         self.append(b, &moved);
         self.scratch = moved;
         self.verts[a].len = 0;
+        self.abandoned += self.verts[a].cap as usize;
+        self.verts[a].cap = 0;
         // Interpolate the per-vertex data along the edge.
         let (pa, pb) = (self.verts[a].p, self.verts[b].p);
         let d = sub(pa, pb);
@@ -855,12 +901,12 @@ impl State {
             }
         }
         let qa = self.verts[a].q;
-        let boundary_a = self.verts[a].meta & BOUNDARY;
         let vb = &mut self.verts[b];
         vb.p = c.v;
         vb.q = qa.add(&vb.q);
-        vb.meta = (vb.meta & !VERSION) | ((vb.meta + 1) & VERSION) | boundary_a | CHANGED;
-        self.verts[a].meta |= DEAD;
+        let (ma, mb) = (self.meta[a], self.meta[b]);
+        self.meta[b] = (mb & !VERSION) | ((mb + 1) & VERSION) | (ma & BOUNDARY) | CHANGED;
+        self.meta[a] |= DEAD;
         self.rep[a] = c.b;
         self.error_max = self.error_max.max(c.error);
         self.collapses += 1;
@@ -874,24 +920,42 @@ impl State {
         let mut fresh: Vec<Queued> = this
             .changed
             .par_iter()
-            .filter(|&&b| !this.verts[b as usize].has(DEAD))
-            .flat_map_iter(|&b| {
-                let mut around: Vec<u32> = this
-                    .faces(b as usize)
-                    .iter()
-                    .flat_map(|&f| this.tris[f as usize])
-                    .filter(|&w| w != b && !(this.verts[w as usize].has(CHANGED) && w < b))
-                    .collect();
-                around.sort_unstable();
-                around.dedup();
-                around
-                    .into_iter()
-                    .filter_map(move |w| this.candidate(b, w).map(|c| Queued::from(&c)))
-            })
-            .collect();
-        fresh.par_sort_unstable_by_key(Queued::key);
+            .fold(
+                || (Vec::new(), Vec::new()),
+                |(mut out, mut around): (Vec<Queued>, Vec<u32>), &b| {
+                    if this.has(b as usize, DEAD) {
+                        return (out, around);
+                    }
+                    around.clear();
+                    around.extend(
+                        this.faces(b as usize)
+                            .iter()
+                            .flat_map(|&f| this.tris[f as usize])
+                            .filter(|&w| w != b && !(this.has(w as usize, CHANGED) && w < b)),
+                    );
+                    around.sort_unstable();
+                    around.dedup();
+                    // Start every neighbour's loads before costing any: the misses overlap.
+                    for &w in &around {
+                        let x = &this.verts[w as usize];
+                        std::hint::black_box((x.q.q[0], x.p[0]));
+                    }
+                    out.extend(
+                        around
+                            .iter()
+                            .filter_map(|&w| this.candidate(b, w).map(|c| Queued::from(&c))),
+                    );
+                    (out, around)
+                },
+            )
+            .map(|(out, _)| out)
+            .reduce(Vec::new, |mut x, mut y| {
+                x.append(&mut y);
+                x
+            });
+        sort_by_cost(&mut fresh);
         for &b in &self.changed {
-            self.verts[b as usize].meta &= !CHANGED;
+            self.meta[b as usize] &= !CHANGED;
         }
         self.changed.clear();
         fresh
@@ -1031,6 +1095,7 @@ pub fn simplify_with_progress(
 
     // The face lists, each with room to grow to twice its size.
     let mut verts = vec![Vert::default(); nv];
+    let mut meta = vec![0u32; nv];
     for t in &tris {
         for &v in t {
             verts[v as usize].len += 1;
@@ -1051,45 +1116,39 @@ pub fn simplify_with_progress(
             x.len += 1;
         }
     }
-    // Quadrics: area-weighted face planes, in parallel per vertex over its faces.
-    let plane = |f: u32| {
-        let [a, b, c] = tris[f as usize].map(|v| pos[v as usize]);
-        let n = cross(sub(b, a), sub(c, a));
-        let len = dot(n, n).sqrt();
-        if len > 0.0 {
-            let n = n.map(|x| x / len);
-            Quadric::plane(n, -dot(n, a), 0.5 * len)
-        } else {
-            Quadric::default()
-        }
-    };
-    verts.par_iter_mut().enumerate().for_each(|(v, x)| {
-        x.p = pos[v];
-        for &f in &lists[x.start as usize..(x.start + x.len) as usize] {
-            x.q = x.q.add(&plane(f));
-        }
-    });
-    let normals0: Vec<[f32; 3]> = tris
+    // Each face's unit normal, offset and area; the quadrics are the area-weighted face
+    // planes, summed in parallel per vertex over its faces.
+    let planes: Vec<([f64; 3], f64, f64)> = tris
         .par_iter()
         .map(|t| {
             let [a, b, c] = t.map(|v| pos[v as usize]);
             let n = cross(sub(b, a), sub(c, a));
             let len = dot(n, n).sqrt();
             if len > 0.0 {
-                n.map(|x| (x / len) as f32)
+                let n = n.map(|x| x / len);
+                (n, -dot(n, a), 0.5 * len)
             } else {
-                [0.0; 3]
+                ([0.0; 3], 0.0, 0.0)
             }
         })
         .collect();
+    verts.par_iter_mut().enumerate().for_each(|(v, x)| {
+        x.p = pos[v];
+        for &f in &lists[x.start as usize..(x.start + x.len) as usize] {
+            let (n, d, w) = planes[f as usize];
+            x.q = x.q.add(&Quadric::plane(n, d, w));
+        }
+    });
+    let normals0: Vec<[f32; 3]> = planes.iter().map(|p| p.0.map(|x| x as f32)).collect();
+    drop(planes);
     // Boundary planes, and which vertices are on a boundary.
     for (e, &[a, b]) in topo.edges.iter().enumerate() {
         if !topo.is_boundary(e) {
             continue;
         }
         let (a, b) = (nvx[a as usize] as usize, nvx[b as usize] as usize);
-        verts[a].meta |= BOUNDARY;
-        verts[b].meta |= BOUNDARY;
+        meta[a] |= BOUNDARY;
+        meta[b] |= BOUNDARY;
         let f = topo.edge_he[e][0] as usize / 3;
         let t = [0, 1, 2].map(|j| pos[nvx[corners[3 * f + j] as usize] as usize]);
         let n = cross(sub(t[1], t[0]), sub(t[2], t[0]));
@@ -1107,15 +1166,15 @@ pub fn simplify_with_progress(
     // Fixed vertices keep their place (non-manifold; boundary with lock_boundary): a neighbour
     // may collapse into one, never it into a neighbour.
     let mut locked_vertices = 0;
-    for (v, x) in verts.iter_mut().enumerate() {
-        let o = order.old_vertex[v] as usize;
-        if non_manifold[o] || (options.lock_boundary && x.has(BOUNDARY)) {
-            x.meta |= FIXED;
+    for (m, &o) in meta.iter_mut().zip(&order.old_vertex) {
+        let o = o as usize;
+        if non_manifold[o] || (options.lock_boundary && *m & BOUNDARY != 0) {
+            *m |= FIXED;
         }
         if seam[o] {
-            x.meta |= SEAM;
+            *m |= SEAM;
         }
-        if x.has(FIXED | SEAM) {
+        if *m & (FIXED | SEAM) != 0 {
             locked_vertices += 1;
         }
     }
@@ -1144,7 +1203,9 @@ pub fn simplify_with_progress(
 
     let mut st = State {
         verts,
+        meta,
         lists,
+        abandoned: 0,
         face_alive: vec![true; nf],
         alive_faces: nf,
         tris,
@@ -1172,7 +1233,7 @@ pub fn simplify_with_progress(
                 .map(|c| Queued::from(&c))
         })
         .collect();
-    queue.par_sort_unstable_by_key(Queued::key);
+    sort_by_cost(&mut queue);
     drop(topo);
 
     // Passes: collapse in queue order through the cheapest part of the queue, skipping
@@ -1208,7 +1269,7 @@ pub fn simplify_with_progress(
         let mut new = fresh.iter().peekable();
         while let Some(&&x) = rest.peek() {
             while let Some(&&y) = new.peek() {
-                if y.key() >= x.key() {
+                if y >= x {
                     break;
                 }
                 merged.push(y);
