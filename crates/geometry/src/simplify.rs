@@ -275,14 +275,13 @@ struct Candidate {
     error: f64,
 }
 
-/// A [`Candidate`] in the queue: its cost and vertices only, packed in one `u128` whose
-/// order is the queue's (cheapest first, ties by vertex indices, so that the order is
-/// deterministic). From the top: the cost as `f32` bits (costs are at least 0, so their bits
-/// order as the costs do), `a`, `b`, and the low 16 bits of the two vertices' versions when
+/// A [`Candidate`] in the queue: its cost and vertices only, packed in one `u128`. From the
+/// top: the cost as `f32` bits (costs are at least 0, so their bits order as the costs do;
+/// see [`sort_by_cost`] for the order of ties), `a`, `b`, and the low 16 bits of the two vertices' versions when
 /// queued. An entry is stale when either version differs; one that moved on by a multiple
 /// of 65,536 would pass as current, which is harmless: the collapse is computed afresh from
 /// the current quadrics. The position is computed again when an entry comes out valid.
-#[derive(Clone, Copy, Debug, PartialEq, Eq, PartialOrd, Ord)]
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
 struct Queued(u128);
 
 /// The versions of two vertices as [`Queued`] stores them.
@@ -293,7 +292,8 @@ fn pack_versions(va: u32, vb: u32) -> u32 {
 
 impl From<&Candidate> for Queued {
     fn from(c: &Candidate) -> Self {
-        let cost = (c.cost as f32).to_bits();
+        // (Without the sign bit: a cost of -0 orders as 0.)
+        let cost = (c.cost as f32).to_bits() & 0x7fff_ffff;
         Self(
             (u128::from(cost) << 96)
                 | (u128::from(c.a) << 64)
@@ -304,11 +304,10 @@ impl From<&Candidate> for Queued {
 }
 
 impl Queued {
-    /// The top 16 bits of the cost (its exponent and 7 bits of mantissa), which
-    /// [`sort_by_cost`] sorts by first.
+    /// The cost as `f32` bits.
     #[inline]
-    fn bucket(self) -> usize {
-        (self.0 >> 112) as usize
+    fn cost_bits(self) -> u32 {
+        (self.0 >> 96) as u32
     }
 
     #[inline]
@@ -327,40 +326,36 @@ impl Queued {
     }
 }
 
-/// Sorts queue entries into the queue's order: a counting sort on [`Queued::bucket`] (linear
-/// time), then each bucket by the whole key, so that the order is that of a full sort (ties
-/// at `f32` resolution by vertex index, whatever the thread count). The whole key matters:
-/// among the many collapses of equal cost on a flat region, an arbitrary order can leave
-/// more triangles at zero error than the index order does.
+/// Sorts queue entries by cost, stably: a radix sort on the cost's `f32` bits (three passes
+/// of 11 bits, linear time). Entries are made in index order (by the vertex whose edges they
+/// are, then the other end), so ties in cost keep that order, whatever the thread count. The
+/// tie order matters: among the many collapses of equal cost on a flat region, an arbitrary
+/// order can leave more triangles at zero error than index order does.
 fn sort_by_cost(v: &mut Vec<Queued>) {
-    // (Below this the 65,536 counters cost more than a comparison sort.)
-    if v.len() < 1 << 14 {
-        v.sort_unstable();
+    if v.len() < 64 {
+        v.sort_by_key(|e| e.cost_bits());
         return;
     }
-    let mut at = vec![0u32; (1 << 16) + 1];
-    for e in v.iter() {
-        at[e.bucket() + 1] += 1;
-    }
-    for i in 0..1 << 16 {
-        at[i + 1] += at[i];
-    }
-    let mut out = vec![Queued(0); v.len()];
-    for &e in v.iter() {
-        let k = e.bucket();
-        out[at[k] as usize] = e;
-        at[k] += 1;
-    }
-    // Then each bucket by the whole key (`at[k]` now ends bucket k).
-    let mut start = 0;
-    for &end in &at[..1 << 16] {
-        let end = end as usize;
-        if end > start + 1 {
-            out[start..end].sort_unstable();
+    let mut from = std::mem::take(v);
+    let mut to = vec![Queued(0); from.len()];
+    for shift in [0, 11, 22] {
+        let mut at = [0u32; 2048];
+        let digit = |e: &Queued| ((e.cost_bits() >> shift) & 0x7ff) as usize;
+        for e in &from {
+            at[digit(e)] += 1;
         }
-        start = start.max(end);
+        let mut sum = 0;
+        for x in &mut at {
+            (*x, sum) = (sum, sum + *x);
+        }
+        for e in &from {
+            let d = digit(e);
+            to[at[d] as usize] = *e;
+            at[d] += 1;
+        }
+        std::mem::swap(&mut from, &mut to);
     }
-    *v = out;
+    *v = from;
 }
 
 /// A pass takes the cheapest 1 in `BATCH_DIVISOR` entries of the queue (see the module
@@ -805,30 +800,42 @@ impl State {
     /// and with area: never against the face's normal in the input (however many collapses
     /// turned it), never by more than the limit in one collapse.
     fn keeps_normals(&self, v: usize, to: [f64; 3], shared: &[u32; 2]) -> bool {
+        let pv = self.verts[v].p;
+        let cos = self.cos_limit;
         self.faces(v).iter().all(|&f| {
             if shared.contains(&f) {
                 return true;
             }
+            // The face from `v` on (a rotation, so the same normal), and its far edge.
             let t = self.tris[f as usize];
-            let before = t.map(|w| self.verts[w as usize].p);
-            let after = t.map(|w| {
-                if w as usize == v {
-                    to
-                } else {
-                    self.verts[w as usize].p
-                }
-            });
-            let n0 = cross(sub(before[1], before[0]), sub(before[2], before[0]));
-            let n1 = cross(sub(after[1], after[0]), sub(after[2], after[0]));
-            let (l0, l1) = (dot(n0, n0).sqrt(), dot(n1, n1).sqrt());
+            let (x, y) = if t[0] as usize == v {
+                (t[1], t[2])
+            } else if t[1] as usize == v {
+                (t[2], t[0])
+            } else {
+                (t[0], t[1])
+            };
+            let (px, py) = (self.verts[x as usize].p, self.verts[y as usize].p);
+            let e = sub(py, px);
+            let n0 = cross(sub(px, pv), e);
+            let n1 = cross(sub(px, to), e);
             let n = self.normals0[f as usize].map(f64::from);
             if dot(n, n) > 0.0 && dot(n, n1) <= 0.0 {
                 return false;
             }
-            if l0 == 0.0 {
+            // With squared lengths: |n1| > 1e-12 |n0| and n0·n1 >= cos |n0| |n1|.
+            let (s0, s1) = (dot(n0, n0), dot(n1, n1));
+            if s0 == 0.0 {
                 return true;
             }
-            l1 > 1e-12 * l0 && dot(n0, n1) >= self.cos_limit * l0 * l1
+            let d = dot(n0, n1);
+            let bound = cos * cos * s0 * s1;
+            s1 > 1e-24 * s0
+                && if cos >= 0.0 {
+                    d >= 0.0 && d * d >= bound
+                } else {
+                    d >= 0.0 || d * d <= bound
+                }
         })
     }
 
@@ -913,37 +920,34 @@ impl State {
         self.changed.push(c.b);
     }
 
-    /// The queue entries of the edges of the vertices changed in the last pass, in queue
-    /// order; clears their [`CHANGED`] flags.
-    fn fresh_entries(&mut self) -> Vec<Queued> {
-        let this = &*self;
-        let mut fresh: Vec<Queued> = this
-            .changed
-            .par_iter()
+    /// The queue entries of the edges from each vertex of `of` to those neighbours `w` for
+    /// which `keep(v, w)`, in the order of `of` and then of `w` (whatever the thread count).
+    fn edge_entries(&self, of: &[u32], keep: impl Fn(u32, u32) -> bool + Sync) -> Vec<Queued> {
+        of.par_iter()
             .fold(
                 || (Vec::new(), Vec::new()),
                 |(mut out, mut around): (Vec<Queued>, Vec<u32>), &b| {
-                    if this.has(b as usize, DEAD) {
+                    if self.has(b as usize, DEAD) {
                         return (out, around);
                     }
                     around.clear();
                     around.extend(
-                        this.faces(b as usize)
+                        self.faces(b as usize)
                             .iter()
-                            .flat_map(|&f| this.tris[f as usize])
-                            .filter(|&w| w != b && !(this.has(w as usize, CHANGED) && w < b)),
+                            .flat_map(|&f| self.tris[f as usize])
+                            .filter(|&w| w != b && keep(b, w)),
                     );
                     around.sort_unstable();
                     around.dedup();
                     // Start every neighbour's loads before costing any: the misses overlap.
                     for &w in &around {
-                        let x = &this.verts[w as usize];
+                        let x = &self.verts[w as usize];
                         std::hint::black_box((x.q.q[0], x.p[0]));
                     }
                     out.extend(
                         around
                             .iter()
-                            .filter_map(|&w| this.candidate(b, w).map(|c| Queued::from(&c))),
+                            .filter_map(|&w| self.candidate(b, w).map(|c| Queued::from(&c))),
                     );
                     (out, around)
                 },
@@ -952,7 +956,18 @@ impl State {
             .reduce(Vec::new, |mut x, mut y| {
                 x.append(&mut y);
                 x
-            });
+            })
+    }
+
+    /// The queue entries of the edges of the vertices changed in the last pass, in queue
+    /// order; clears their [`CHANGED`] flags.
+    fn fresh_entries(&mut self) -> Vec<Queued> {
+        // In index order, so that ties in cost keep index order (see [`sort_by_cost`]).
+        self.changed.sort_unstable();
+        let this = &*self;
+        let mut fresh = this.edge_entries(&this.changed, |b, w| {
+            !(this.has(w as usize, CHANGED) && w < b)
+        });
         sort_by_cost(&mut fresh);
         for &b in &self.changed {
             self.meta[b as usize] &= !CHANGED;
@@ -1225,14 +1240,9 @@ pub fn simplify_with_progress(
         scratch: Vec::new(),
         changed: Vec::new(),
     };
-    let mut queue: Vec<Queued> = topo
-        .edges
-        .par_iter()
-        .filter_map(|&[x, y]| {
-            st.candidate(nvx[x as usize], nvx[y as usize])
-                .map(|c| Queued::from(&c))
-        })
-        .collect();
+    let all: Vec<u32> = (0..idx(nv)).collect();
+    let mut queue = st.edge_entries(&all, |v, w| v < w);
+    drop(all);
     sort_by_cost(&mut queue);
     drop(topo);
 
@@ -1269,7 +1279,7 @@ pub fn simplify_with_progress(
         let mut new = fresh.iter().peekable();
         while let Some(&&x) = rest.peek() {
             while let Some(&&y) = new.peek() {
-                if y >= x {
+                if y.cost_bits() >= x.cost_bits() {
                     break;
                 }
                 merged.push(y);

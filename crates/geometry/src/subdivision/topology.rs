@@ -9,7 +9,6 @@
 use super::SubdivisionError;
 use crate::connectivity::{entry_corner, face_of_corner, has_repeated_vertex, EdgeTable, Wedges};
 use crate::mesh::NO_INDEX;
-use rayon::prelude::*;
 
 /// The edges of a mesh whose edges each have one or two faces.
 pub(crate) struct Topology {
@@ -142,6 +141,9 @@ impl Topology {
 /// [`SubdivisionError::DegenerateFace`] or [`SubdivisionError::DuplicateFace`].
 pub(crate) fn check_faces(face_starts: &[u32], corners: &[u32]) -> Result<(), SubdivisionError> {
     let nf = face_starts.len() - 1;
+    if corners.len() == 3 * nf {
+        return check_triangles(corners);
+    }
     let mut sorted = corners.to_vec();
     let mut scratch = Vec::new();
     for f in 0..nf {
@@ -156,27 +158,7 @@ pub(crate) fn check_faces(face_starts: &[u32], corners: &[u32]) -> Result<(), Su
         sorted[s..e].sort_unstable();
     }
     // Duplicates: faces sorted by their sorted vertex lists; equal neighbours are the same
-    // face twice (in any order or orientation). Triangles sort as packed keys, in parallel.
-    if corners.len() == 3 * nf {
-        let mut keys: Vec<(u128, u32)> = sorted
-            .chunks_exact(3)
-            .enumerate()
-            .map(|(f, t)| {
-                let k = (u128::from(t[0]) << 64) | (u128::from(t[1]) << 32) | u128::from(t[2]);
-                (k, f as u32)
-            })
-            .collect();
-        keys.par_sort_unstable();
-        if let Some(w) = keys.windows(2).find(|w| w[0].0 == w[1].0) {
-            let (first, f) = (w[0].1 as usize, w[1].1 as usize);
-            return Err(SubdivisionError::DuplicateFace {
-                face: f,
-                first,
-                vertices: corners[3 * f..3 * f + 3].to_vec(),
-            });
-        }
-        return Ok(());
-    }
+    // face twice (in any order or orientation).
     let mut order: Vec<u32> = (0..nf as u32).collect();
     let face =
         |f: u32| &sorted[face_starts[f as usize] as usize..face_starts[f as usize + 1] as usize];
@@ -193,4 +175,138 @@ pub(crate) fn check_faces(face_starts: &[u32], corners: &[u32]) -> Result<(), Su
         }
     }
     Ok(())
+}
+
+/// [`check_faces`] for triangles. Duplicates: triangles with the same sorted vertices are
+/// the same face twice (in any order or orientation). They go into buckets by their smallest
+/// vertex (a counting sort), and each bucket sorts by the other two: linear time but for the
+/// buckets' sorts, O(n log n) at worst (every face on one vertex).
+fn check_triangles(corners: &[u32]) -> Result<(), SubdivisionError> {
+    let nf = corners.len() / 3;
+    let mut sorted = Vec::with_capacity(nf);
+    for (f, t) in corners.chunks_exact(3).enumerate() {
+        let (a, b, c) = (t[0], t[1], t[2]);
+        if a == b || a == c || b == c {
+            return Err(SubdivisionError::DegenerateFace {
+                face: f,
+                vertices: t.to_vec(),
+                reason: format!(
+                    "it uses vertex {} twice",
+                    if a == b || a == c { a } else { b }
+                ),
+            });
+        }
+        let (lo, hi) = (a.min(b), a.max(b));
+        sorted.push(if c < lo {
+            [c, lo, hi]
+        } else if c < hi {
+            [lo, c, hi]
+        } else {
+            [lo, hi, c]
+        });
+    }
+    let nv = corners.iter().max().map_or(0, |&v| v as usize + 1);
+    let mut at = vec![0u32; nv + 1];
+    for t in &sorted {
+        at[t[0] as usize + 1] += 1;
+    }
+    for v in 0..nv {
+        at[v + 1] += at[v];
+    }
+    let bounds = at.clone();
+    let mut keys = vec![(0u64, 0u32); nf];
+    for (f, t) in sorted.iter().enumerate() {
+        let slot = &mut at[t[0] as usize];
+        keys[*slot as usize] = ((u64::from(t[1]) << 32) | u64::from(t[2]), f as u32);
+        *slot += 1;
+    }
+    for w in bounds.windows(2) {
+        let bucket = &mut keys[w[0] as usize..w[1] as usize];
+        if bucket.len() < 2 {
+            continue;
+        }
+        bucket.sort_unstable();
+        if let Some(p) = bucket.windows(2).find(|p| p[0].0 == p[1].0) {
+            let (first, f) = (p[0].1 as usize, p[1].1 as usize);
+            return Err(SubdivisionError::DuplicateFace {
+                face: f,
+                first,
+                vertices: corners[3 * f..3 * f + 3].to_vec(),
+            });
+        }
+    }
+    Ok(())
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use proptest::prelude::*;
+
+    fn sorted3(t: &[u32]) -> [u32; 3] {
+        let mut s = [t[0], t[1], t[2]];
+        s.sort_unstable();
+        s
+    }
+
+    proptest! {
+        /// The bucketed triangle check finds a duplicate exactly when brute force does, and
+        /// names a real pair, earlier face first.
+        #[test]
+        fn triangle_duplicates_match_brute_force(
+            tris in prop::collection::vec((0u32..6, 0u32..6, 0u32..6), 1..40)
+        ) {
+            let tris: Vec<[u32; 3]> = tris
+                .into_iter()
+                .filter(|&(a, b, c)| a != b && a != c && b != c)
+                .map(|(a, b, c)| [a, b, c])
+                .collect();
+            let corners: Vec<u32> = tris.iter().flatten().copied().collect();
+            let starts: Vec<u32> = (0..=tris.len() as u32).map(|f| 3 * f).collect();
+            let brute = (0..tris.len())
+                .any(|i| (0..i).any(|j| sorted3(&tris[i]) == sorted3(&tris[j])));
+            match check_faces(&starts, &corners) {
+                Ok(()) => prop_assert!(!brute),
+                Err(SubdivisionError::DuplicateFace { face, first, vertices }) => {
+                    prop_assert!(brute);
+                    prop_assert!(first < face);
+                    prop_assert_eq!(sorted3(&tris[face]), sorted3(&tris[first]));
+                    prop_assert_eq!(vertices, tris[face].to_vec());
+                }
+                Err(e) => prop_assert!(false, "{e}"),
+            }
+        }
+    }
+
+    #[test]
+    fn a_triangle_repeating_a_vertex_is_named() {
+        for (t, v) in [([4, 4, 5], 4), ([4, 5, 4], 4), ([5, 4, 4], 4)] {
+            let corners = [[0, 1, 2], t].concat();
+            let e = check_faces(&[0, 3, 6], &corners).unwrap_err();
+            assert_eq!(
+                e.to_string(),
+                format!(
+                    "face 1 (vertices {}, {}, {}) is degenerate: it uses vertex {v} twice",
+                    t[0], t[1], t[2]
+                )
+            );
+        }
+    }
+
+    #[test]
+    fn a_fan_of_every_face_on_one_vertex_is_checked() {
+        // The worst case for the buckets: one bucket of all faces (O(n log n)).
+        let n = 200_000u32;
+        let corners: Vec<u32> = (0..n).flat_map(|i| [0, i + 1, i + 2]).collect();
+        let starts: Vec<u32> = (0..=n).map(|f| 3 * f).collect();
+        assert!(check_faces(&starts, &corners).is_ok());
+        let mut dup = corners.clone();
+        dup.extend_from_slice(&[n, 0, n + 1]);
+        let starts: Vec<u32> = (0..=n + 1).map(|f| 3 * f).collect();
+        let Err(SubdivisionError::DuplicateFace { face, first, .. }) = check_faces(&starts, &dup)
+        else {
+            panic!("the repeated face was not found")
+        };
+        assert_eq!((face, first), (n as usize, n as usize - 1));
+    }
 }
