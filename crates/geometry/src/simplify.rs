@@ -59,7 +59,7 @@ use rayon::prelude::*;
 use crate::mesh::{
     idx, remap_ranges, Attribute, EdgeSharpness, PolyMesh, PolyMeshParts, VertexSharpness, NO_INDEX,
 };
-use crate::subdivision::topology::{check_faces, Topology};
+use crate::subdivision::topology::check_faces;
 use crate::subdivision::SubdivisionError;
 
 /// The most faces a vertex may have after a collapse.
@@ -383,6 +383,111 @@ struct Vert {
     start: u32,
     len: u32,
     cap: u32,
+}
+
+/// What the faces around each vertex say about it, found from its face list alone: the
+/// number of its fans (faces joined through shared edges at the vertex; more than one is a
+/// non-manifold vertex), its boundary edges (an edge of one face), and edges of three or
+/// more faces (non-manifold, refused). O(d log d) per vertex of d faces, in parallel.
+struct VertexLinks {
+    non_manifold: Vec<bool>,
+    /// Each boundary edge once, from its smaller vertex: (smaller, larger, its face).
+    boundary: Vec<[u32; 3]>,
+    /// Each edge of more than two faces once: (smaller, larger, its faces).
+    bad: Vec<(u32, u32, Vec<u32>)>,
+}
+
+impl VertexLinks {
+    fn new(verts: &[Vert], lists: &[u32], tris: &[[u32; 3]]) -> Self {
+        struct One {
+            fans: usize,
+            boundary: Vec<[u32; 3]>,
+            bad: Vec<(u32, u32, Vec<u32>)>,
+        }
+        let per: Vec<One> = verts
+            .par_iter()
+            .enumerate()
+            .map_init(
+                || (Vec::new(), Vec::new()),
+                |(ends, parent): &mut (Vec<(u32, u32)>, Vec<u32>), (v, x)| {
+                    let faces = &lists[x.start as usize..(x.start + x.len) as usize];
+                    let v = idx(v);
+                    // (other end, position of the face in the list) for both edges at v.
+                    ends.clear();
+                    for (i, &f) in faces.iter().enumerate() {
+                        for w in tris[f as usize] {
+                            if w != v {
+                                ends.push((w, idx(i)));
+                            }
+                        }
+                    }
+                    ends.sort_unstable();
+                    parent.clear();
+                    parent.extend(0..idx(faces.len()));
+                    let mut one = One {
+                        fans: faces.len(),
+                        boundary: Vec::new(),
+                        bad: Vec::new(),
+                    };
+                    for run in ends.chunk_by(|p, q| p.0 == q.0) {
+                        let w = run[0].0;
+                        match run.len() {
+                            1 if v < w => one.boundary.push([v, w, faces[run[0].1 as usize]]),
+                            2 => {
+                                let root = |parent: &mut Vec<u32>, mut i: u32| {
+                                    while parent[i as usize] != i {
+                                        let up = parent[parent[i as usize] as usize];
+                                        parent[i as usize] = up;
+                                        i = up;
+                                    }
+                                    i
+                                };
+                                let (r0, r1) = (root(parent, run[0].1), root(parent, run[1].1));
+                                if r0 != r1 {
+                                    parent[r0.max(r1) as usize] = r0.min(r1);
+                                    one.fans -= 1;
+                                }
+                            }
+                            n if n > 2 && v < w => one.bad.push((
+                                v,
+                                w,
+                                run.iter().map(|&(_, i)| faces[i as usize]).collect(),
+                            )),
+                            _ => {}
+                        }
+                    }
+                    one
+                },
+            )
+            .collect();
+        let mut links = Self {
+            non_manifold: per.iter().map(|o| o.fans > 1).collect(),
+            boundary: Vec::new(),
+            bad: Vec::new(),
+        };
+        for o in per {
+            links.boundary.extend(o.boundary);
+            links.bad.extend(o.bad);
+        }
+        links
+    }
+
+    /// The edge of more than two faces that comes first in the input's numbering (smaller
+    /// vertex, then larger), with its faces in increasing order, in the input's numbering.
+    fn bad_edge(&self, old_vertex: &[u32], old_face: &[u32]) -> Option<(u32, u32, Vec<usize>)> {
+        self.bad
+            .iter()
+            .map(|(a, b, faces)| {
+                let (a, b) = (old_vertex[*a as usize], old_vertex[*b as usize]);
+                let mut faces: Vec<usize> = faces
+                    .iter()
+                    .map(|&f| old_face[f as usize] as usize)
+                    .collect();
+                faces.sort_unstable();
+                (a.min(b), a.max(b), faces)
+            })
+            .min()
+    }
 }
 
 /// Vertices renumbered along a Morton curve and faces by their first vertex, so that
@@ -1058,8 +1163,6 @@ pub fn simplify_with_progress(
     let nv = mesh.num_vertices();
     let corners = mesh.corner_positions();
     check_faces(mesh.face_starts(), corners).map_err(SimplifyError::Mesh)?;
-    let topo = Topology::build(mesh.face_starts(), corners, nv).map_err(SimplifyError::Mesh)?;
-    let non_manifold = topo.non_manifold_vertices(corners, nv);
 
     // Seam vertices (a uv or normal seam) keep their per-corner values: they collapse only
     // into another seam vertex, onto it. Elsewhere a vertex has one value per attribute.
@@ -1156,16 +1259,20 @@ pub fn simplify_with_progress(
     });
     let normals0: Vec<[f32; 3]> = planes.iter().map(|p| p.0.map(|x| x as f32)).collect();
     drop(planes);
+    // Each vertex's fans and boundary edges; an edge of three or more faces is refused.
+    let links = VertexLinks::new(&verts, &lists, &tris);
+    if let Some((lo, hi, faces)) = links.bad_edge(&order.old_vertex, ofx) {
+        return Err(SimplifyError::Mesh(SubdivisionError::NonManifoldEdge {
+            vertices: [lo, hi],
+            faces,
+        }));
+    }
     // Boundary planes, and which vertices are on a boundary.
-    for (e, &[a, b]) in topo.edges.iter().enumerate() {
-        if !topo.is_boundary(e) {
-            continue;
-        }
-        let (a, b) = (nvx[a as usize] as usize, nvx[b as usize] as usize);
+    for &[a, b, f] in &links.boundary {
+        let (a, b, f) = (a as usize, b as usize, f as usize);
         meta[a] |= BOUNDARY;
         meta[b] |= BOUNDARY;
-        let f = topo.edge_he[e][0] as usize / 3;
-        let t = [0, 1, 2].map(|j| pos[nvx[corners[3 * f + j] as usize] as usize]);
+        let t = tris[f].map(|v| pos[v as usize]);
         let n = cross(sub(t[1], t[0]), sub(t[2], t[0]));
         let (pa, pb) = (pos[a], pos[b]);
         let d = sub(pb, pa);
@@ -1181,9 +1288,13 @@ pub fn simplify_with_progress(
     // Fixed vertices keep their place (non-manifold; boundary with lock_boundary): a neighbour
     // may collapse into one, never it into a neighbour.
     let mut locked_vertices = 0;
-    for (m, &o) in meta.iter_mut().zip(&order.old_vertex) {
+    for ((m, &o), &nm) in meta
+        .iter_mut()
+        .zip(&order.old_vertex)
+        .zip(&links.non_manifold)
+    {
         let o = o as usize;
-        if non_manifold[o] || (options.lock_boundary && *m & BOUNDARY != 0) {
+        if nm || (options.lock_boundary && *m & BOUNDARY != 0) {
             *m |= FIXED;
         }
         if seam[o] {
@@ -1244,7 +1355,7 @@ pub fn simplify_with_progress(
     let mut queue = st.edge_entries(&all, |v, w| v < w);
     drop(all);
     sort_by_cost(&mut queue);
-    drop(topo);
+    drop(links);
 
     // Passes: collapse in queue order through the cheapest part of the queue, skipping
     // entries whose vertices changed in the pass; then cost the changed vertices' edges
@@ -1617,4 +1728,82 @@ fn build_output(
         vertex_sharpness,
     };
     PolyMesh::from_parts_unchecked(parts)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::topology::analyze;
+    use proptest::prelude::*;
+
+    /// [`VertexLinks`] over `tris` as they are (no reordering).
+    fn links_of(nv: usize, tris: &[[u32; 3]]) -> VertexLinks {
+        let mut verts = vec![Vert::default(); nv];
+        for t in tris {
+            for &v in t {
+                verts[v as usize].len += 1;
+            }
+        }
+        let mut start = 0;
+        for v in &mut verts {
+            (v.start, v.cap, v.len) = (start, v.len, 0);
+            start += v.cap;
+        }
+        let mut lists = vec![0; start as usize];
+        for (f, t) in tris.iter().enumerate() {
+            for &v in t {
+                let x = &mut verts[v as usize];
+                lists[(x.start + x.len) as usize] = f as u32;
+                x.len += 1;
+            }
+        }
+        VertexLinks::new(&verts, &lists, tris)
+    }
+
+    proptest! {
+        /// The links agree with the mesh analysis on boundary and non-manifold edges, and,
+        /// where every edge has at most two faces, on non-manifold vertices.
+        #[test]
+        fn vertex_links_agree_with_the_analysis(
+            raw in prop::collection::vec((0u32..7, 0u32..7, 0u32..7), 1..24)
+        ) {
+            let mut tris: Vec<[u32; 3]> = Vec::new();
+            for (a, b, c) in raw {
+                let mut s = [a, b, c];
+                s.sort_unstable();
+                let dup = tris.iter().any(|t| {
+                    let mut u = *t;
+                    u.sort_unstable();
+                    u == s
+                });
+                if a != b && a != c && b != c && !dup {
+                    tris.push([a, b, c]);
+                }
+            }
+            prop_assume!(!tris.is_empty());
+            let pts = (0..7).map(|i| Point3::new(i as f32, (i * i) as f32, 0.5 * i as f32)).collect();
+            let report = analyze(&PolyMesh::from_polygons(pts, &tris).unwrap());
+            let links = links_of(7, &tris);
+            let mut boundary: Vec<[u32; 2]> = links.boundary.iter().map(|b| [b[0], b[1]]).collect();
+            boundary.sort_unstable();
+            let mut expect: Vec<[u32; 2]> =
+                report.boundary_edges.iter().map(|e| [e[0].min(e[1]), e[0].max(e[1])]).collect();
+            expect.sort_unstable();
+            prop_assert_eq!(boundary, expect);
+            let mut bad: Vec<[u32; 2]> = links.bad.iter().map(|b| [b.0, b.1]).collect();
+            bad.sort_unstable();
+            let mut expect: Vec<[u32; 2]> = report
+                .non_manifold_edges
+                .iter()
+                .map(|e| [e[0].min(e[1]), e[0].max(e[1])])
+                .collect();
+            expect.sort_unstable();
+            prop_assert_eq!(&bad, &expect);
+            if bad.is_empty() {
+                let nm: Vec<u32> =
+                    (0..7).filter(|&v| links.non_manifold[v as usize]).collect();
+                prop_assert_eq!(nm, report.non_manifold_vertices.clone());
+            }
+        }
+    }
 }
