@@ -16,8 +16,11 @@
 //!   changed; then the edges of the changed vertices are costed afresh (in parallel) and
 //!   merged into the rest of the queue. Every collapse is costed on the current quadrics and
 //!   checked on the current mesh; the order departs from strictly cheapest-first only in
-//!   that an edge changed during a pass waits for the next one. (On the Stanford bunny at
-//!   10 % this gives the same error as a priority queue to 3 digits, in half the time.)
+//!   that an edge changed during a pass waits for the next one. The queue is sorted by a
+//!   radix sort on the costs' `f32` bits, stably, from entries made in vertex order, so that
+//!   equal costs go in vertex order whatever the thread count. (On the Stanford bunny at
+//!   10 % this gives the same RMS distance as a priority queue to 3 digits, 6.27e-5 against
+//!   6.28e-5, in less than half the time.)
 //! - **Error.** The error of a collapse is the distance `√(vᵀQv / w)`, `w` the total weight
 //!   of the planes in `Q`: the root mean square distance from `v` to the planes of the faces
 //!   merged into it. [`Simplification::error_max`] is the largest over all collapses, also
@@ -41,9 +44,12 @@
 //! uses them. Face ranges (groups, materials) keep their surviving faces. Crease tags follow
 //! their vertices (dropped when their ends merge).
 //!
-//! **Cost.** O(n log n) for n faces: each collapse touches the faces around its two vertices,
-//! and a collapse that would give a vertex more than [`MAX_VALENCE`] faces is refused before
-//! anything is scanned, so no vertex of high valence makes the work quadratic. A pass costs
+//! **Cost.** O(n log n) for n faces. The checks of the input (duplicate faces by buckets on
+//! the smallest vertex; boundary and non-manifold edges and fans from each vertex's sorted
+//! link) take O(d log d) per vertex of d faces. Each collapse touches the faces around its
+//! two vertices, and a collapse that would give a vertex more than [`MAX_VALENCE`] faces is
+//! refused before anything is scanned, so no vertex of high valence makes the work
+//! quadratic. A pass costs
 //! time linear in the queue and takes at least a sixteenth of it, so the passes together
 //! cost O(log n) per queue entry. The vertices are renumbered along a Morton curve (and the
 //! faces after them) for the duration, so that collapses find their neighbours in the
