@@ -30,6 +30,10 @@ pub(crate) struct SimplifyArgs {
     /// Keep every boundary vertex where it is.
     #[arg(long)]
     lock_boundary: bool,
+    /// The weight of the planes that hold open boundaries in place, relative to face planes
+    /// of the same area (larger keeps boundaries closer, at some cost elsewhere).
+    #[arg(long, value_name = "W", default_value_t = 1.0)]
+    boundary_weight: f64,
     /// The most a face's normal may turn in one collapse, in degrees.
     #[arg(long, value_name = "DEG", default_value_t = 75.0)]
     max_normal_change: f64,
@@ -64,6 +68,12 @@ pub(crate) fn simplify(
         (_, _, Some(e)) => SimplifyTarget::MaxError(e),
         _ => return Err(usage("give --ratio, --faces or --max-error")),
     };
+    if !(a.boundary_weight >= 0.0 && a.boundary_weight.is_finite()) {
+        return Err(usage(format!(
+            "--boundary-weight must be finite and at least 0, not {}",
+            a.boundary_weight
+        )));
+    }
     if !(a.max_normal_change > 0.0 && a.max_normal_change <= 180.0) {
         return Err(usage(format!(
             "--max-normal-change must be in (0, 180] degrees, not {}",
@@ -82,6 +92,7 @@ pub(crate) fn simplify(
     }
     let options = SimplifyOptions {
         lock_boundary: a.lock_boundary,
+        boundary_weight: a.boundary_weight,
         max_normal_change: a.max_normal_change,
         ..SimplifyOptions::new(target)
     };

@@ -192,6 +192,8 @@ fn cli_simplifies_with_json_and_refuses_bad_targets() {
         vec!["--ratio", "0"],
         vec!["--ratio", "1.5"],
         vec!["--max-error", "-1"],
+        vec!["--ratio", "0.5", "--boundary-weight", "-1"],
+        vec!["--ratio", "0.5", "--boundary-weight", "inf"],
         vec!["--ratio", "0.5", "--faces", "10"],
         vec![],
     ] {
@@ -223,12 +225,12 @@ fn cli_simplifies_with_json_and_refuses_bad_targets() {
     assert!(!bad.exists());
 }
 
-/// `luxel mesh distance`: zero from a mesh to itself; and the bunny simplified to 10 % is as
-/// close to the original as libigl's qslim and MeshLab's quadric edge collapse get (RMS
-/// 2.49e-4 and 2.74e-4 of the bounding-box diagonal at 6,945 faces, measured by
-/// benches/peers/mesh on 200k samples per surface).
+/// `luxel mesh distance`: zero from a mesh to itself; and the bunny simplified to 10 % and
+/// 1 % is as close to the original as libigl's qslim and MeshLab's quadric edge collapse get
+/// (RMS 2.49e-4 and 2.74e-4 of the bounding-box diagonal at 6,945 faces, 1.88e-3 and 2.55e-3
+/// at 695, measured by benches/peers/mesh on 200k samples per surface).
 #[test]
-fn distance_is_zero_to_itself_and_the_bunny_at_ten_percent_is_as_close_as_the_peers() {
+fn distance_is_zero_to_itself_and_the_simplified_bunny_is_as_close_as_the_peers() {
     let dir = tempfile::tempdir().unwrap();
     let knot = Path::new(env!("CARGO_MANIFEST_DIR")).join("../../scenes/meshes/knot.obj");
     let k = knot.to_str().unwrap();
@@ -253,30 +255,31 @@ fn distance_is_zero_to_itself_and_the_bunny_at_ten_percent_is_as_close_as_the_pe
     let Some(bunny) = shared_data("meshes/stanford-bunny.obj") else {
         return;
     };
-    let out = dir.path().join("bunny-10.obj");
     let b = bunny.to_str().unwrap();
-    let o = luxel(&[
-        "mesh",
-        "simplify",
-        b,
-        out.to_str().unwrap(),
-        "--faces",
-        "6945",
-        "-q",
-    ]);
-    assert!(o.status.success(), "{}", stderr(&o));
-    let o = luxel(&[
-        "mesh",
-        "distance",
-        b,
-        out.to_str().unwrap(),
-        "--samples",
-        "200000",
-        "--json",
-    ]);
-    assert!(o.status.success(), "{}", stderr(&o));
-    let json = String::from_utf8_lossy(&o.stdout).into_owned();
-    let rms = first(&json, "rms");
+    let rms_at = |faces: &str| {
+        let out = dir.path().join(format!("bunny-{faces}.obj"));
+        let o = luxel(&[
+            "mesh",
+            "simplify",
+            b,
+            out.to_str().unwrap(),
+            "--faces",
+            faces,
+            "-q",
+        ]);
+        assert!(o.status.success(), "{}", stderr(&o));
+        let o = luxel(&[
+            "mesh",
+            "distance",
+            b,
+            out.to_str().unwrap(),
+            "--samples",
+            "200000",
+            "--json",
+        ]);
+        assert!(o.status.success(), "{}", stderr(&o));
+        first(&String::from_utf8_lossy(&o.stdout), "rms")
+    };
     let m = read(&bunny);
     let tri = TriMesh::from_poly(&m).unwrap();
     let (mut lo, mut hi) = ([f32::INFINITY; 3], [f32::NEG_INFINITY; 3]);
@@ -290,11 +293,18 @@ fn distance_is_zero_to_itself_and_the_bunny_at_ten_percent_is_as_close_as_the_pe
         }
     }
     let diag = f64::from(((0..3).map(|i| (hi[i] - lo[i]).powi(2)).sum::<f32>()).sqrt());
-    let relative = rms / diag;
+    let relative = rms_at("6945") / diag;
     eprintln!("bunny at 10 %: RMS {relative:.3e} of the diagonal");
     // The peers' 2.49e-4 and 2.74e-4, with 2 % for the sampling of two different tools.
     assert!(
         relative < 2.49e-4 * 1.02,
+        "RMS {relative:.3e} of the diagonal"
+    );
+    // At 1 % (695 faces): qslim 1.88e-3, MeshLab 2.55e-3.
+    let relative = rms_at("695") / diag;
+    eprintln!("bunny at 1 %: RMS {relative:.3e} of the diagonal");
+    assert!(
+        relative < 1.88e-3 * 1.02,
         "RMS {relative:.3e} of the diagonal"
     );
 }

@@ -91,7 +91,10 @@ pub struct SimplifyOptions {
     /// Keep every boundary vertex where it is. Default `false`.
     pub lock_boundary: bool,
     /// The weight of the boundary planes, relative to face planes of the same area. Default
-    /// 1000.
+    /// 1: on the Stanford bunny (open at the base) it gives a lower RMS distance than a
+    /// heavier penalty does (at 1 % of the faces 1.81e-3 of the diagonal against 2.06e-3 with
+    /// 1000), and the boundaries still stay close (the Hausdorff distance falls too). Use
+    /// [`Self::lock_boundary`] to keep them exactly.
     pub boundary_weight: f64,
     /// The most a remaining face's normal may turn in one collapse, in degrees (in
     /// `(0, 180]`). Default 75.
@@ -105,7 +108,7 @@ impl SimplifyOptions {
         Self {
             target,
             lock_boundary: false,
-            boundary_weight: 1000.0,
+            boundary_weight: 1.0,
             max_normal_change: 75.0,
         }
     }
