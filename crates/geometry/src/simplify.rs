@@ -19,8 +19,8 @@
 //!   that an edge changed during a pass waits for the next one. The queue is sorted by a
 //!   radix sort on the costs' `f32` bits, stably, from entries made in vertex order, so that
 //!   equal costs go in vertex order whatever the thread count. (On the Stanford bunny at
-//!   10 % this gives the same RMS distance as a priority queue to 3 digits, 6.27e-5 against
-//!   6.28e-5, in less than half the time.)
+//!   10 % this gives the same RMS distance as a priority queue to 3 digits, in less than half
+//!   the time.)
 //! - **Error.** The error of a collapse is the distance `√(vᵀQv / w)`, `w` the total weight
 //!   of the planes in `Q`: the root mean square distance from `v` to the planes of the faces
 //!   merged into it. [`Simplification::error_max`] is the largest over all collapses, also
