@@ -301,6 +301,16 @@ fn bad_input_and_targets_are_refused() {
         ));
     }
     assert!(simplify(&g, &SimplifyOptions::new(SimplifyTarget::MaxError(-1.0))).is_err());
+    for w in [-1.0, f64::NAN, f64::INFINITY] {
+        let o = SimplifyOptions {
+            boundary_weight: w,
+            ..SimplifyOptions::new(SimplifyTarget::Ratio(0.5))
+        };
+        assert!(
+            matches!(simplify(&g, &o), Err(SimplifyError::InvalidTarget(_))),
+            "{w}"
+        );
+    }
     let quads = PolyMesh::from_polygons(
         vec![
             Point3::new(0.0, 0.0, 0.0),
