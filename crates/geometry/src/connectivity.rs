@@ -149,10 +149,19 @@ impl UnionFind {
         x
     }
 
-    pub(crate) fn union(&mut self, a: u32, b: u32) {
+    /// Back to `n` singletons, keeping the allocations (for reuse over many small sets).
+    pub(crate) fn reset(&mut self, n: usize) {
+        self.parent.clear();
+        self.parent.extend(0..idx(n));
+        self.rank.clear();
+        self.rank.resize(n, 0);
+    }
+
+    /// Joins the sets of `a` and `b`; whether they were apart.
+    pub(crate) fn union(&mut self, a: u32, b: u32) -> bool {
         let (ra, rb) = (self.find(a), self.find(b));
         if ra == rb {
-            return;
+            return false;
         }
         let (ka, kb) = (self.rank[ra as usize], self.rank[rb as usize]);
         if ka < kb {
@@ -163,7 +172,28 @@ impl UnionFind {
                 self.rank[ra as usize] += 1;
             }
         }
+        true
     }
+}
+
+/// A stable counting sort of items `0..keys.len()` by `keys` (each below `buckets`): the
+/// items in key order, and where each key's run starts (`buckets + 1` entries, the last the
+/// item count). Linear time.
+pub(crate) fn bucket_order(keys: &[u32], buckets: usize) -> (Vec<u32>, Vec<u32>) {
+    let mut starts = vec![0u32; buckets + 1];
+    for &k in keys {
+        starts[k as usize + 1] += 1;
+    }
+    for i in 0..buckets {
+        starts[i + 1] += starts[i];
+    }
+    let mut at = starts.clone();
+    let mut order = vec![0u32; keys.len()];
+    for (i, &k) in keys.iter().enumerate() {
+        order[at[k as usize] as usize] = idx(i);
+        at[k as usize] += 1;
+    }
+    (order, starts)
 }
 
 /// The fans ("wedges") of the corners: a union-find over corners in which two corners at the
@@ -193,11 +223,15 @@ impl Wedges {
                 };
                 match first_v {
                     None => first_v = Some(cv),
-                    Some(f) => uf.union(f, cv),
+                    Some(f) => {
+                        uf.union(f, cv);
+                    }
                 }
                 match first_w {
                     None => first_w = Some(cw),
-                    Some(f) => uf.union(f, cw),
+                    Some(f) => {
+                        uf.union(f, cw);
+                    }
                 }
             }
         });

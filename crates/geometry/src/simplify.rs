@@ -62,6 +62,7 @@ use std::mem;
 use luxel_math::{Normal3, Point2, Point3, Rgb};
 use rayon::prelude::*;
 
+use crate::connectivity::{bucket_order, UnionFind};
 use crate::mesh::{
     idx, remap_ranges, Attribute, EdgeSharpness, PolyMesh, PolyMeshParts, VertexSharpness, NO_INDEX,
 };
@@ -286,10 +287,11 @@ struct Candidate {
 
 /// A [`Candidate`] in the queue: its cost and vertices only, packed in one `u128`. From the
 /// top: the cost as `f32` bits (costs are at least 0, so their bits order as the costs do;
-/// see [`sort_by_cost`] for the order of ties), `a`, `b`, and the low 16 bits of the two vertices' versions when
-/// queued. An entry is stale when either version differs; one that moved on by a multiple
-/// of 65,536 would pass as current, which is harmless: the collapse is computed afresh from
-/// the current quadrics. The position is computed again when an entry comes out valid.
+/// see [`sort_by_cost`] for the order of ties), `a`, `b`, and the low 16 bits of the two
+/// vertices' versions when queued. An entry is stale when either version differs; one that
+/// moved on by a multiple of 65,536 would pass as current, which is harmless: the collapse
+/// is computed afresh from the current quadrics. The position is computed again when an
+/// entry comes out valid.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
 struct Queued(u128);
 
@@ -345,7 +347,7 @@ fn sort_by_cost(v: &mut Vec<Queued>) {
         v.sort_by_key(|e| e.cost_bits());
         return;
     }
-    let mut from = std::mem::take(v);
+    let mut from = mem::take(v);
     let mut to = vec![Queued(0); from.len()];
     for shift in [0, 11, 22] {
         let mut at = [0u32; 2048];
@@ -362,7 +364,7 @@ fn sort_by_cost(v: &mut Vec<Queued>) {
             to[at[d] as usize] = *e;
             at[d] += 1;
         }
-        std::mem::swap(&mut from, &mut to);
+        mem::swap(&mut from, &mut to);
     }
     *v = from;
 }
@@ -417,8 +419,8 @@ impl VertexLinks {
             .par_iter()
             .enumerate()
             .map_init(
-                || (Vec::new(), Vec::new()),
-                |(ends, parent): &mut (Vec<(u32, u32)>, Vec<u32>), (v, x)| {
+                || (Vec::new(), UnionFind::new(0)),
+                |(ends, fans): &mut (Vec<(u32, u32)>, UnionFind), (v, x)| {
                     let faces = &lists[x.start as usize..(x.start + x.len) as usize];
                     let v = idx(v);
                     // (other end, position of the face in the list) for both edges at v.
@@ -431,8 +433,7 @@ impl VertexLinks {
                         }
                     }
                     ends.sort_unstable();
-                    parent.clear();
-                    parent.extend(0..idx(faces.len()));
+                    fans.reset(faces.len());
                     let mut one = One {
                         fans: faces.len(),
                         boundary: Vec::new(),
@@ -442,21 +443,8 @@ impl VertexLinks {
                         let w = run[0].0;
                         match run.len() {
                             1 if v < w => one.boundary.push([v, w, faces[run[0].1 as usize]]),
-                            2 => {
-                                let root = |parent: &mut Vec<u32>, mut i: u32| {
-                                    while parent[i as usize] != i {
-                                        let up = parent[parent[i as usize] as usize];
-                                        parent[i as usize] = up;
-                                        i = up;
-                                    }
-                                    i
-                                };
-                                let (r0, r1) = (root(parent, run[0].1), root(parent, run[1].1));
-                                if r0 != r1 {
-                                    parent[r0.max(r1) as usize] = r0.min(r1);
-                                    one.fans -= 1;
-                                }
-                            }
+                            // (Joining two fans makes one fewer.)
+                            2 if fans.union(run[0].1, run[1].1) => one.fans -= 1,
                             n if n > 2 && v < w => one.bad.push((
                                 v,
                                 w,
@@ -554,18 +542,7 @@ impl Order {
             .chunks_exact(3)
             .map(|t| t.iter().map(|&v| new_vertex[v as usize]).min().unwrap_or(0))
             .collect();
-        let mut at = vec![0u32; nv + 1];
-        for &v in &first {
-            at[v as usize + 1] += 1;
-        }
-        for i in 0..nv {
-            at[i + 1] += at[i];
-        }
-        let mut old_face = vec![0u32; first.len()];
-        for (f, &v) in first.iter().enumerate() {
-            old_face[at[v as usize] as usize] = idx(f);
-            at[v as usize] += 1;
-        }
+        let (old_face, _) = bucket_order(&first, nv);
         Self {
             new_vertex,
             old_vertex,

@@ -7,7 +7,9 @@
 //! on the mesh only.
 
 use super::SubdivisionError;
-use crate::connectivity::{entry_corner, face_of_corner, has_repeated_vertex, EdgeTable, Wedges};
+use crate::connectivity::{
+    bucket_order, entry_corner, face_of_corner, has_repeated_vertex, EdgeTable, Wedges,
+};
 use crate::mesh::NO_INDEX;
 
 /// The edges of a mesh whose edges each have one or two faces.
@@ -206,20 +208,15 @@ fn check_triangles(corners: &[u32]) -> Result<(), SubdivisionError> {
         });
     }
     let nv = corners.iter().max().map_or(0, |&v| v as usize + 1);
-    let mut at = vec![0u32; nv + 1];
-    for t in &sorted {
-        at[t[0] as usize + 1] += 1;
-    }
-    for v in 0..nv {
-        at[v + 1] += at[v];
-    }
-    let bounds = at.clone();
-    let mut keys = vec![(0u64, 0u32); nf];
-    for (f, t) in sorted.iter().enumerate() {
-        let slot = &mut at[t[0] as usize];
-        keys[*slot as usize] = ((u64::from(t[1]) << 32) | u64::from(t[2]), f as u32);
-        *slot += 1;
-    }
+    let smallest: Vec<u32> = sorted.iter().map(|t| t[0]).collect();
+    let (order, bounds) = bucket_order(&smallest, nv);
+    let mut keys: Vec<(u64, u32)> = order
+        .iter()
+        .map(|&f| {
+            let t = sorted[f as usize];
+            ((u64::from(t[1]) << 32) | u64::from(t[2]), f)
+        })
+        .collect();
     for w in bounds.windows(2) {
         let bucket = &mut keys[w[0] as usize..w[1] as usize];
         if bucket.len() < 2 {
